@@ -1,0 +1,71 @@
+# One gtest executable per area (tests/<area>/*.cpp -> test_<area>), so that a test binary
+# links only the libraries its area needs. ctest runs each binary whole; the runtime and
+# model suites run once per ISA level this machine has (FFVO_MAX_ISA caps the dispatch).
+find_package(GTest REQUIRED)
+
+set(FFVO_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
+get_filename_component(FFVO_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)
+
+function(ffvo_add_test_area area)
+  file(GLOB src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
+  if(NOT src)
+    return()
+  endif()
+  add_executable(test_${area} ${src})
+  target_link_libraries(test_${area} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_${area} PRIVATE
+    FFVO_TEST_DATA="${FFVO_TEST_DATA}" FFVO_SHARED_DIR="${FFVO_SHARED_DIR}"
+    FFVO_SOURCE_DIR="${CMAKE_SOURCE_DIR}" FFVO_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  target_include_directories(test_${area} PRIVATE ${CMAKE_SOURCE_DIR}/runtime/src
+                             ${CMAKE_SOURCE_DIR}/runtime/kernels)
+endfunction()
+
+# ISA levels to run the kernel-bearing suites at; a level above what the CPU has is skipped
+# by the suite itself (it reports the level it ran at).
+set(FFVO_TEST_ISAS generic avx2 avx512 vnni bf16)
+function(ffvo_test_per_isa area)
+  if(NOT TARGET test_${area})
+    return()
+  endif()
+  foreach(isa ${FFVO_TEST_ISAS})
+    add_test(NAME ${area}_isa_${isa} COMMAND test_${area})
+    set_tests_properties(${area}_isa_${isa} PROPERTIES ENVIRONMENT "FFVO_MAX_ISA=${isa}")
+  endforeach()
+endfunction()
+
+ffvo_add_test_area(runtime ffvo_runtime)
+ffvo_test_per_isa(runtime)
+ffvo_add_test_area(quant ffvo_quant ffvo_runtime)
+if(TARGET test_quant)
+  add_test(NAME quant COMMAND test_quant)
+endif()
+ffvo_add_test_area(model ffvo_model ffvo_quant ffvo_runtime)
+ffvo_test_per_isa(model)
+
+if(NOT FFVO_RUNTIME_ONLY)
+  foreach(area postopt map viewer synth tools)
+    set(libs ffvo_runtime)
+    if(area STREQUAL "postopt")
+      list(APPEND libs ffvo_postopt)
+    elseif(area STREQUAL "map")
+      list(APPEND libs ffvo_map)
+    elseif(area STREQUAL "viewer")
+      list(APPEND libs ffvo_viewer)
+    elseif(area STREQUAL "synth")
+      list(APPEND libs ffvo_synth ffvo_viewer)
+    elseif(area STREQUAL "tools")
+      list(APPEND libs ffvo_postopt ffvo_map ffvo_viewer ffvo_synth ffvo_model ffvo_quant)
+    endif()
+    ffvo_add_test_area(${area} ${libs})
+    if(TARGET test_${area})
+      add_test(NAME ${area} COMMAND test_${area})
+    endif()
+  endforeach()
+  # Tests that drive the ffvo binary itself (end-to-end, bad input, resume) are shell
+  # scripts in tests/cli/, each run as its own ctest entry.
+  file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
+  foreach(t ${cli_tests})
+    get_filename_component(n ${t} NAME_WE)
+    add_test(NAME cli_${n} COMMAND bash ${t} $<TARGET_FILE:ffvo> ${FFVO_SHARED_DIR})
+  endforeach()
+endif()

@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Installs the Debian packages the project builds, tests and runs with (as root, or via sudo).
+# Skips apt entirely when everything is already there. FFVO_WITH_TORCH=1 adds PyTorch for the
+# reference, conversion checks and training (not needed to build, test or run).
+set -euo pipefail
+pkgs=(cmake g++ make pkg-config git
+      libeigen3-dev libceres-dev libopen3d-dev libglfw3-dev libosmesa6-dev
+      libpng-dev libjpeg-dev libopencv-dev
+      libgtest-dev libgmock-dev libbenchmark-dev libdnnl-dev libopenblas-dev
+      xvfb xauth libgl1-mesa-dri)
+if [ "${FFVO_WITH_TORCH:-0}" = 1 ]; then pkgs+=(python3-torch python3-numpy); fi
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install_deps: all ${#pkgs[@]} packages present"
+  exit 0
+fi
+SUDO=""
+[ "$(id -u)" = 0 ] || SUDO=sudo
+echo "install_deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -q
+$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"

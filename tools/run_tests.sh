@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# The README's test command: install dependencies, build, run the whole suite. The window
+# backend's test needs an X server, so the suite runs under xvfb-run.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash tools/install_deps.sh
+bash tools/build.sh
+cd "${FFVO_BUILD_DIR:-build}"
+xvfb-run -a -s "-screen 0 1024x768x24" ctest --output-on-failure -j2 --timeout 900
