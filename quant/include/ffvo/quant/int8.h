@@ -2,7 +2,8 @@
 // W[rows = out][cols = in], row r gets scale[r] = max_j |W[r][j]| / 127 (f32 division) and
 // q[r][j] = clamp(rint(W[r][j] / scale[r]), -127, 127), rounding half to even. -128 is never
 // produced, so the range is symmetric and -q never overflows. An all-zero row gets scale 1
-// (its q are all 0) so no consumer ever divides by zero. The Python converter must use the
+// (its q are all 0) so no consumer ever divides by zero; so does a row whose max|w| is below
+// kMinQuantizableMaxAbs = 127 * FLT_MIN (~1.5e-36), where the scale would be subnormal. The Python converter must use the
 // same f32 formula (numpy: np.float32 max / np.float32(127), np.rint(w / s)).
 #pragma once
 #include <cstdint>
@@ -10,6 +11,8 @@
 #include <vector>
 
 namespace ffvo::quant {
+
+constexpr float kMinQuantizableMaxAbs = 127.0f * 1.17549435e-38f;  // 127 * FLT_MIN
 
 struct Int8Weights {
   int64_t rows = 0, cols = 0;

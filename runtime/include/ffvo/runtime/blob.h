@@ -137,6 +137,34 @@ class Blob {
   std::unique_ptr<std::atomic<bool>[]> verified_;
 };
 
+// ---- on-disk records, shared with the writer (ffvo/quant/blob_writer.h) ----
+// String references are (offset, length) into the string table; data offsets are absolute.
+struct BlobTensorRecord {
+  uint64_t name_offset = 0;
+  uint32_t name_length = 0;
+  uint8_t dtype = 0, ndim = 0;
+  uint64_t layout_offset = 0;
+  uint32_t layout_length = 0;
+  uint32_t group_size = 0;
+  int64_t dims[kMaxDims] = {0, 0, 0, 0};
+  uint64_t data_offset = 0, byte_size = 0;
+  uint32_t crc32c = 0, scale_index = kBlobNoTensor, zero_index = kBlobNoTensor, quant_flags = 0;
+};
+constexpr uint32_t kBlobValueString = 1;  // the only KV value type in version 1
+struct BlobKvRecord {
+  uint64_t key_offset = 0;
+  uint32_t key_length = 0;
+  uint32_t value_type = kBlobValueString;
+  uint64_t value_offset = 0, value_length = 0;
+};
+// Little-endian encoders: out must hold kBlobHeaderSize / kBlobTensorEntrySize /
+// kBlobKvEntrySize bytes. encode_blob_header computes and stores header_crc32c.
+void encode_blob_header(const BlobHeader& h, uint8_t* out);
+void encode_blob_tensor(const BlobTensorRecord& r, uint8_t* out);
+void encode_blob_kv(const BlobKvRecord& r, uint8_t* out);
+// Offset of the header checksum field (it covers bytes [0, kBlobHeaderCrcOffset)).
+constexpr uint32_t kBlobHeaderCrcOffset = 124;
+
 // Checks that `path` begins with the blob magic (cheap; for tools that accept several formats).
 bool looks_like_blob(const std::string& path);
 
