@@ -1,0 +1,117 @@
+// PLY and PCD through Open3D: a round trip keeps positions, colours, confidence and frame.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <random>
+
+#include "ffvo/map/cloud_io.h"
+#include "ffvo/runtime/error.h"
+
+using namespace ffvo::map;
+
+namespace {
+
+std::string temp_path(const std::string& name) {
+  return std::string(FFVO_BINARY_DIR) + "/test_map_" + std::to_string(getpid()) + "_" + name;
+}
+
+Cloud random_cloud(size_t n) {
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<float> u(-500.0f, 500.0f);
+  Cloud c;
+  for (size_t i = 0; i < n; ++i) {
+    c.positions.emplace_back(u(rng), u(rng), u(rng) * 0.01f);
+    c.colors.push_back({uint8_t(rng()), uint8_t(rng()), uint8_t(rng())});
+    c.confidence.push_back(float(rng() % 1000) / 999.0f);
+    c.frame.push_back(int32_t(rng() % 4500));
+  }
+  return c;
+}
+
+}  // namespace
+
+TEST(CloudIo, PlyRoundTripIsExact) {
+  const Cloud c = random_cloud(1000);
+  const std::string path = temp_path("rt.ply");
+  write_cloud(path, c);
+  std::ifstream f(path, std::ios::binary);
+  std::string header((std::istreambuf_iterator<char>(f)), {});
+  EXPECT_NE(header.find("format binary_little_endian"), std::string::npos);
+  EXPECT_NE(header.find("property float confidence"), std::string::npos);
+  const Cloud r = read_cloud(path);
+  std::remove(path.c_str());
+  ASSERT_EQ(r.size(), c.size());
+  ASSERT_EQ(r.colors.size(), c.size());
+  ASSERT_EQ(r.confidence.size(), c.size());
+  ASSERT_EQ(r.frame.size(), c.size());
+  for (size_t i = 0; i < c.size(); ++i) {
+    ASSERT_EQ(r.positions[i], c.positions[i]) << i;
+    ASSERT_EQ(r.colors[i], c.colors[i]) << i;
+    ASSERT_EQ(r.confidence[i], c.confidence[i]) << i;
+    ASSERT_EQ(r.frame[i], c.frame[i]) << i;
+  }
+}
+
+TEST(CloudIo, PcdRoundTripKeepsPositionsAndColours) {
+  const Cloud c = random_cloud(300);
+  const std::string path = temp_path("rt.pcd");
+  write_cloud(path, c);
+  const Cloud r = read_cloud(path);
+  std::remove(path.c_str());
+  ASSERT_EQ(r.size(), c.size());
+  ASSERT_EQ(r.colors.size(), c.size());
+  for (size_t i = 0; i < c.size(); ++i) {
+    ASSERT_EQ(r.positions[i], c.positions[i]) << i;
+    ASSERT_EQ(r.colors[i], c.colors[i]) << i;
+  }
+}
+
+TEST(CloudIo, BadFilesAreClearErrors) {
+  const Cloud c = random_cloud(10);
+  auto message = [](auto fn) {
+    try {
+      fn();
+    } catch (const ffvo::Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message([&] { write_cloud(temp_path("x.xyz"), c); }).find("unknown point-cloud format"),
+            std::string::npos);
+  EXPECT_NE(message([&] { read_cloud("/nonexistent/cloud.ply"); }).find("/nonexistent/cloud.ply"),
+            std::string::npos);
+  Cloud empty;
+  EXPECT_NE(message([&] { write_cloud(temp_path("e.ply"), empty); }).find("no points"),
+            std::string::npos);
+  Cloud bad = c;
+  bad.positions[3].y() = std::nanf("");
+  EXPECT_NE(message([&] { write_cloud(temp_path("n.ply"), bad); }).find("point 3 is not finite"),
+            std::string::npos);
+  const std::string garbage = temp_path("garbage.ply");
+  std::ofstream(garbage) << "this is not a ply file\n";
+  EXPECT_NE(message([&] { read_cloud(garbage); }).find(garbage), std::string::npos);
+  std::remove(garbage.c_str());
+}
+
+TEST(CloudIo, StatisticalOutlierRemovalDropsFarPoints) {
+  Cloud c;
+  for (int x = 0; x < 30; ++x)
+    for (int y = 0; y < 30; ++y) {
+      c.positions.emplace_back(x * 0.1f, y * 0.1f, 0.0f);
+      c.confidence.push_back(0.5f);
+    }
+  c.positions.emplace_back(1.5f, 1.5f, 40.0f);
+  c.confidence.push_back(0.9f);
+  c.positions.emplace_back(-30.0f, 1.0f, 0.0f);
+  c.confidence.push_back(0.8f);
+  const Cloud r = remove_statistical_outliers(c, 10, 2.0);
+  EXPECT_EQ(r.size(), 900u);
+  ASSERT_EQ(r.confidence.size(), r.size());
+  for (size_t i = 0; i < r.size(); ++i) {
+    ASSERT_EQ(r.positions[i].z(), 0.0f);
+    ASSERT_EQ(r.confidence[i], 0.5f);
+  }
+}
