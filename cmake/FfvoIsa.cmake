@@ -13,7 +13,10 @@ elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "aarch64|arm64")
 endif()
 
 set(FFVO_FLAGS_AVX2   -mavx2 -mfma -mf16c)
-set(FFVO_FLAGS_AVX512 -mavx2 -mfma -mf16c -mavx512f -mavx512bw -mavx512vl -mavx512dq)
+# GCC 12's own avx512fintrin.h trips -W(maybe-)uninitialized through _mm*_undefined_*()
+# (a known false positive inside the compiler's headers), so it is silenced for these files only.
+set(FFVO_FLAGS_AVX512 -mavx2 -mfma -mf16c -mavx512f -mavx512bw -mavx512vl -mavx512dq
+    -Wno-maybe-uninitialized -Wno-uninitialized)
 set(FFVO_FLAGS_VNNI   ${FFVO_FLAGS_AVX512} -mavx512vnni)
 set(FFVO_FLAGS_BF16   ${FFVO_FLAGS_VNNI} -mavx512bf16)
 

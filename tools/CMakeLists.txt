@@ -1,20 +1,37 @@
 # tools/: the `ffvo` CLI (one binary, subcommands registered from their own files), the
 # synthetic-world generator, and (in Python, never on the inference path) the reference,
 # converter checks and training.
+#   tools/ffvo/*.cpp       CLI support (flags, frame sources) -> library ffvo_cli, also tested
+#   tools/ffvo/video/      video input: OpenCV in the full build, a clear refusal otherwise
 #   tools/ffvo/core/*.cpp  commands that need only runtime + quant + model (vehicle build)
 #   tools/ffvo/full/*.cpp  commands that also need postopt, map, viewer or synth
-file(GLOB FFVO_CLI_CORE CONFIGURE_DEPENDS ffvo/*.cpp ffvo/core/*.cpp)
-set(FFVO_CLI_SRC ${FFVO_CLI_CORE})
+file(GLOB FFVO_CLI_SUPPORT CONFIGURE_DEPENDS ffvo/*.cpp)
+list(REMOVE_ITEM FFVO_CLI_SUPPORT ${CMAKE_CURRENT_SOURCE_DIR}/ffvo/main.cpp)
+if(FFVO_RUNTIME_ONLY)
+  list(APPEND FFVO_CLI_SUPPORT ffvo/video/video_source_none.cpp)
+else()
+  list(APPEND FFVO_CLI_SUPPORT ffvo/video/video_source_opencv.cpp)
+endif()
+add_library(ffvo_cli STATIC ${FFVO_CLI_SUPPORT})
+target_include_directories(ffvo_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/ffvo)
+target_link_libraries(ffvo_cli PUBLIC ffvo_model ffvo_runtime)
+if(NOT FFVO_RUNTIME_ONLY)
+  target_link_libraries(ffvo_cli PRIVATE ${OpenCV_LIBS})
+endif()
+
+file(GLOB FFVO_CLI_CMDS CONFIGURE_DEPENDS ffvo/core/*.cpp)
 if(NOT FFVO_RUNTIME_ONLY)
   add_subdirectory(synth)
   file(GLOB FFVO_CLI_FULL CONFIGURE_DEPENDS ffvo/full/*.cpp)
-  list(APPEND FFVO_CLI_SRC ${FFVO_CLI_FULL})
+  list(APPEND FFVO_CLI_CMDS ${FFVO_CLI_FULL})
 endif()
-add_executable(ffvo ${FFVO_CLI_SRC})
-target_include_directories(ffvo PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/ffvo)
+# Commands are compiled into the executable itself (not a static library) so that their
+# self-registering objects are never dropped by the linker.
+add_executable(ffvo ffvo/main.cpp ${FFVO_CLI_CMDS})
 target_compile_definitions(ffvo PRIVATE FFVO_VERSION="${PROJECT_VERSION}")
-target_link_libraries(ffvo PRIVATE ffvo_model ffvo_quant ffvo_runtime)
+target_link_libraries(ffvo PRIVATE ffvo_cli ffvo_model ffvo_quant ffvo_runtime)
 if(NOT FFVO_RUNTIME_ONLY)
-  target_link_libraries(ffvo PRIVATE ffvo_synth ffvo_postopt ffvo_map ffvo_viewer)
+  target_link_libraries(ffvo PRIVATE ffvo_synth ffvo_postopt ffvo_map ffvo_viewer ${OpenCV_LIBS})
   target_compile_definitions(ffvo PRIVATE FFVO_FULL_BUILD=1)
 endif()
+install(TARGETS ffvo RUNTIME DESTINATION bin)
