@@ -1,0 +1,198 @@
+// PNG / JPEG decoding to 8-bit RGB with the conversions of PIL's .convert("RGB").
+#include "ffvo/model/image_io.h"
+
+#include <png.h>
+#include <stdio.h>
+// jpeglib.h needs size_t and FILE declared first.
+#include <jpeglib.h>
+
+#include <cerrno>
+#include <csetjmp>
+#include <cstring>
+#include <memory>
+
+#include "ffvo/runtime/atomic_file.h"
+#include "ffvo/runtime/error.h"
+
+namespace ffvo::model {
+namespace {
+
+struct FileCloser {
+  void operator()(FILE* f) const { if (f) fclose(f); }
+};
+using FilePtr = std::unique_ptr<FILE, FileCloser>;
+
+// Limits keep a corrupt header from requesting gigabytes.
+constexpr int64_t kMaxSide = 1 << 15;
+constexpr int64_t kMaxPixels = int64_t(1) << 28;
+
+void check_dims(const std::string& path, int64_t w, int64_t h) {
+  if (w <= 0 || h <= 0 || w > kMaxSide || h > kMaxSide || w * h > kMaxPixels)
+    throw file_error(path, "image size " + std::to_string(w) + "x" + std::to_string(h) +
+                               " is invalid or too large");
+}
+
+// ---- PNG ----
+struct PngErr {
+  jmp_buf jmp;
+  char msg[256];
+};
+
+void png_error_fn(png_structp png, png_const_charp msg) {
+  auto* e = static_cast<PngErr*>(png_get_error_ptr(png));
+  std::snprintf(e->msg, sizeof(e->msg), "%s", msg);
+  longjmp(e->jmp, 1);
+}
+void png_warning_fn(png_structp, png_const_charp) {}
+
+// Decodes into img (allocated before setjmp, so no C++ object lives across the longjmp).
+bool decode_png(FILE* f, RgbImage* img, std::vector<png_bytep>* rows, PngErr* err,
+                const std::string& path) {
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, err, png_error_fn,
+                                           png_warning_fn);
+  if (!png) return false;
+  png_infop info = png_create_info_struct(png);
+  if (!info) {
+    png_destroy_read_struct(&png, nullptr, nullptr);
+    return false;
+  }
+  if (setjmp(err->jmp)) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
+  png_init_io(png, f);
+  png_read_info(png, info);
+  png_uint_32 w = png_get_image_width(png, info), h = png_get_image_height(png, info);
+  int color = png_get_color_type(png, info);
+  int depth = png_get_bit_depth(png, info);
+  if (w == 0 || h == 0 || w > kMaxSide || h > kMaxSide || int64_t(w) * h > kMaxPixels) {
+    std::snprintf(err->msg, sizeof(err->msg), "image size %ux%u is invalid or too large", w, h);
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
+  // PIL keeps the high byte of 16-bit samples: strip, not scale.
+  if (depth == 16) png_set_strip_16(png);
+  if (color == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
+  if (color == PNG_COLOR_TYPE_GRAY && depth < 8) png_set_expand_gray_1_2_4_to_8(png);
+  if (color == PNG_COLOR_TYPE_GRAY || color == PNG_COLOR_TYPE_GRAY_ALPHA)
+    png_set_gray_to_rgb(png);
+  // Alpha (and a tRNS chunk, which PIL also ignores for RGB conversion) is dropped.
+  png_set_strip_alpha(png);
+  png_set_interlace_handling(png);
+  png_read_update_info(png, info);
+  if (png_get_rowbytes(png, info) != size_t(w) * 3) {
+    std::snprintf(err->msg, sizeof(err->msg), "unsupported PNG pixel layout");
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
+  img->width = int(w);
+  img->height = int(h);
+  img->rgb.resize(size_t(w) * h * 3);
+  rows->resize(h);
+  for (png_uint_32 y = 0; y < h; ++y) (*rows)[y] = img->rgb.data() + size_t(y) * w * 3;
+  png_read_image(png, rows->data());
+  png_read_end(png, nullptr);
+  png_destroy_read_struct(&png, &info, nullptr);
+  (void)path;
+  return true;
+}
+
+// ---- JPEG ----
+struct JpegErr {
+  jpeg_error_mgr mgr;
+  jmp_buf jmp;
+  char msg[JMSG_LENGTH_MAX];
+};
+
+void jpeg_error_exit(j_common_ptr cinfo) {
+  auto* e = reinterpret_cast<JpegErr*>(cinfo->err);
+  (*cinfo->err->format_message)(cinfo, e->msg);
+  longjmp(e->jmp, 1);
+}
+void jpeg_silent(j_common_ptr, int) {}
+
+bool decode_jpeg(FILE* f, RgbImage* img, JpegErr* err) {
+  jpeg_decompress_struct cinfo;
+  cinfo.err = jpeg_std_error(&err->mgr);
+  err->mgr.error_exit = jpeg_error_exit;
+  err->mgr.emit_message = jpeg_silent;
+  if (setjmp(err->jmp)) {
+    jpeg_destroy_decompress(&cinfo);
+    return false;
+  }
+  jpeg_create_decompress(&cinfo);
+  jpeg_stdio_src(&cinfo, f);
+  jpeg_read_header(&cinfo, TRUE);
+  if (cinfo.jpeg_color_space == JCS_CMYK || cinfo.jpeg_color_space == JCS_YCCK) {
+    std::snprintf(err->msg, sizeof(err->msg), "CMYK JPEG is not supported");
+    jpeg_destroy_decompress(&cinfo);
+    return false;
+  }
+  cinfo.out_color_space = JCS_RGB;  // grey and YCbCr both come out as 3 channels
+  jpeg_start_decompress(&cinfo);
+  int64_t w = cinfo.output_width, h = cinfo.output_height;
+  if (w <= 0 || h <= 0 || w > kMaxSide || h > kMaxSide || w * h > kMaxPixels ||
+      cinfo.output_components != 3) {
+    std::snprintf(err->msg, sizeof(err->msg), "image size or layout is invalid");
+    jpeg_destroy_decompress(&cinfo);
+    return false;
+  }
+  img->width = int(w);
+  img->height = int(h);
+  img->rgb.resize(size_t(w) * h * 3);
+  while (cinfo.output_scanline < cinfo.output_height) {
+    JSAMPROW row = img->rgb.data() + size_t(cinfo.output_scanline) * w * 3;
+    jpeg_read_scanlines(&cinfo, &row, 1);
+  }
+  jpeg_finish_decompress(&cinfo);
+  jpeg_destroy_decompress(&cinfo);
+  return true;
+}
+
+}  // namespace
+
+RgbImage read_image(const std::string& path) {
+  FilePtr f(fopen(path.c_str(), "rb"));
+  if (!f) throw file_error(path, std::string("cannot open image: ") + std::strerror(errno));
+  unsigned char magic[8] = {0};
+  size_t n = fread(magic, 1, 8, f.get());
+  rewind(f.get());
+  RgbImage img;
+  if (n == 8 && png_sig_cmp(magic, 0, 8) == 0) {
+    auto err = std::make_unique<PngErr>();
+    err->msg[0] = 0;
+    std::vector<png_bytep> rows;
+    if (!decode_png(f.get(), &img, &rows, err.get(), path))
+      throw file_error(path, std::string("cannot decode PNG: ") + err->msg);
+  } else if (n >= 3 && magic[0] == 0xFF && magic[1] == 0xD8 && magic[2] == 0xFF) {
+    auto err = std::make_unique<JpegErr>();
+    err->msg[0] = 0;
+    if (!decode_jpeg(f.get(), &img, err.get()))
+      throw file_error(path, std::string("cannot decode JPEG: ") + err->msg);
+  } else {
+    throw file_error(path, "not a PNG or JPEG file");
+  }
+  check_dims(path, img.width, img.height);
+  return img;
+}
+
+void write_png(const std::string& path, const RgbImage& img) {
+  if (img.width <= 0 || img.height <= 0 ||
+      img.rgb.size() != size_t(img.width) * img.height * 3)
+    throw file_error(path, "write_png: image buffer does not match its size");
+  png_image pi;
+  std::memset(&pi, 0, sizeof(pi));
+  pi.version = PNG_IMAGE_VERSION;
+  pi.width = png_uint_32(img.width);
+  pi.height = png_uint_32(img.height);
+  pi.format = PNG_FORMAT_RGB;
+  png_alloc_size_t size = 0;
+  if (!png_image_write_get_memory_size(pi, size, 0, img.rgb.data(), 0, nullptr))
+    throw file_error(path, std::string("cannot encode PNG: ") + pi.message);
+  std::vector<uint8_t> buf(size);
+  if (!png_image_write_to_memory(&pi, buf.data(), &size, 0, img.rgb.data(), 0, nullptr))
+    throw file_error(path, std::string("cannot encode PNG: ") + pi.message);
+  write_file_atomic(path, buf.data(), size);
+}
+
+}  // namespace ffvo::model

@@ -1,0 +1,334 @@
+// The FFVO forward pass: pi3 encoder (per frame), decoder (all frames), heads (per frame) and
+// the pose decoder (spec/pi3.md 3-5, spec/ffvo.md 2).
+#include "ffvo/model/model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "ffvo/runtime/error.h"
+#include "ffvo/runtime/resize.h"
+
+namespace ffvo::model {
+
+namespace {
+
+void emit(const RunOptions& ro, const std::string& name, int frame, const float* data,
+          int64_t rows, int64_t cols, int64_t ld) {
+  if (ro.hook) (*ro.hook)(name, frame, data, rows, cols, ld);
+}
+
+// Linear head output [P][ch*p*p] -> pixels [H][W][ch]: element ch*p*p + i*p + j of patch (r, c)
+// is channel ch at pixel (p*r + i, p*c + j) (spec/pi3.md 5.2).
+void pixel_shuffle(const float* raw, int h, int w, int p, int ch, float* out) {
+  const int W = w * p;
+  for (int r = 0; r < h; ++r)
+    for (int c = 0; c < w; ++c) {
+      const float* src = raw + (int64_t(r) * w + c) * ch * p * p;
+      for (int k = 0; k < ch; ++k)
+        for (int i = 0; i < p; ++i)
+          for (int j = 0; j < p; ++j)
+            out[((int64_t(r) * p + i) * W + int64_t(c) * p + j) * ch + k] =
+                src[k * p * p + i * p + j];
+    }
+}
+
+}  // namespace
+
+Model::Model(const std::string& blob_path, const ModelOptions& opts) {
+  if (opts.threads > 0) own_pool_ = std::make_unique<ThreadPool>(opts.threads);
+  ctx_.pool = own_pool_ ? own_pool_.get() : &ThreadPool::global();
+  ctx_.arena = &arena_;
+  weights_ = std::make_unique<ModelWeights>(blob_path, ctx_.pool);
+  if (opts.attention == "f32") {
+    ctx_.attn = AttnPrecision::F32;
+  } else if (opts.attention == "bf16") {
+    ctx_.attn = AttnPrecision::BF16;
+  } else if (opts.attention == "auto") {
+    ctx_.attn = weights_->precision() == "f32" ? AttnPrecision::F32 : AttnPrecision::BF16;
+  } else {
+    throw Error("model: unknown attention precision '" + opts.attention + "' (auto|f32|bf16)");
+  }
+}
+
+Model::~Model() = default;
+
+FrameRequirements Model::requirements() const {
+  FrameRequirements r;
+  r.patch = config().pi3.patch_size;
+  if (config().has_pose_decoder) {
+    r.min_patch_rows = config().pd.cam_grid_h;
+    r.min_patch_cols = config().pd.cam_grid_w;
+  }
+  return r;
+}
+
+const std::vector<float>& Model::pos_embed_for(int h, int w) {
+  auto key = std::make_pair(h, w);
+  auto it = pos_cache_.find(key);
+  if (it != pos_cache_.end()) return it->second;
+  const Pi3Config& c = config().pi3;
+  const int64_t d = c.enc_dim, g = c.pos_grid;
+  const float* grid = weights_->pi3().pos_embed + d;  // skip the CLS entry
+  std::vector<float> out(size_t(h) * w * d);
+  if (h == w && int64_t(h) * w == g * g) {
+    std::memcpy(out.data(), grid, out.size() * sizeof(float));
+  } else {
+    resize_aa_hwc(grid, g, g, d, out.data(), h, w, ResizeFilter::Bicubic, ctx_.pool);
+  }
+  return pos_cache_.emplace(key, std::move(out)).first->second;
+}
+
+const RopeTable& Model::rope2d_for(int h, int w, int n_before, int n_after, int head_dim) {
+  std::array<int, 5> key{h, w, n_before, n_after, head_dim};
+  auto it = rope_cache_.find(key);
+  if (it != rope_cache_.end()) return it->second;
+  const int64_t rows = int64_t(n_before) + int64_t(h) * w + n_after;
+  std::vector<int32_t> pos(size_t(2 * rows), 0);  // registers / camera tokens: (0, 0)
+  for (int r = 0; r < h; ++r)
+    for (int c = 0; c < w; ++c) {
+      int64_t i = n_before + int64_t(r) * w + c;
+      pos[size_t(2 * i)] = r + 1;
+      pos[size_t(2 * i + 1)] = c + 1;
+    }
+  RopeTable t = make_rope2d_table(pos.data(), rows, head_dim, config().pi3.rope_base);
+  return rope_cache_.emplace(key, std::move(t)).first->second;
+}
+
+void Model::encode_frame(const float* img, const Geometry& g, float* dec_row,
+                         const RunOptions& ro) {
+  const Pi3Config& c = config().pi3;
+  const Pi3Weights& pw = weights_->pi3();
+  const int64_t d = c.enc_dim, ld_dec = 2 * c.dec_dim, kdim = c.patch_dim();
+  const int p = c.patch_size, nreg = c.enc_registers;
+  const int64_t plane = int64_t(g.height) * g.width;
+  Arena::Mark mark = arena_.mark();
+
+  // Patch vectors ordered (channel, ky, kx), ImageNet-normalised with a true division.
+  float* patches = arena_.alloc_n<float>(size_t(g.p * kdim));
+  for (int r = 0; r < g.h; ++r)
+    for (int col = 0; col < g.w; ++col) {
+      float* dst = patches + (int64_t(r) * g.w + col) * kdim;
+      for (int ch = 0; ch < 3; ++ch)
+        for (int ky = 0; ky < p; ++ky) {
+          const float* src = img + ch * plane + int64_t(r * p + ky) * g.width + col * p;
+          for (int kx = 0; kx < p; ++kx)
+            *dst++ = (src[kx] - pw.image_mean[ch]) / pw.image_std[ch];
+        }
+    }
+  float* tok = arena_.alloc_n<float>(size_t(g.s_enc * d));
+  float* ptok = tok + (1 + nreg) * d;
+  linear_rows(ctx_, patches, kdim, g.p, pw.patch_embed, ptok, d);
+  emit(ro, "enc.patch_embed", -2, ptok, g.p, d, d);
+  const std::vector<float>& pos = pos_embed_for(g.h, g.w);
+  add_scaled_rows(ptok, d, pos.data(), d, g.p, d, nullptr, ctx_.pool);
+  add(pw.cls_token, pw.pos_embed, tok, d);  // CLS + pos_embed[0]
+  if (nreg > 0) std::memcpy(tok + d, pw.enc_registers, sizeof(float) * size_t(nreg * d));
+  emit(ro, "enc.tokens", -2, tok, g.s_enc, d, d);
+
+  BlockShape shape;
+  shape.heads = c.enc_heads;
+  shape.ln_eps = c.ln_eps;
+  for (int i = 0; i < c.enc_depth; ++i) {
+    transformer_block(ctx_, pw.encoder[size_t(i)], shape, tok, d, 1, g.s_enc, false);
+    emit(ro, "enc.block." + std::to_string(i), -2, tok, g.s_enc, d, d);
+  }
+  if (ro.hook) {
+    float* normed = arena_.alloc_n<float>(size_t(g.s_enc * d));
+    layer_norm_rows(tok, d, normed, d, g.s_enc, d, pw.encoder_norm.w, pw.encoder_norm.b,
+                    c.ln_eps, ctx_.pool);
+    emit(ro, "enc.norm", -2, normed, g.s_enc, d, d);
+  }
+  // Only the patch tokens go on, normed, behind the decoder's register tokens.
+  const int nreg_dec = c.dec_registers;
+  layer_norm_rows(ptok, d, dec_row + nreg_dec * ld_dec, ld_dec, g.p, d, pw.encoder_norm.w,
+                  pw.encoder_norm.b, c.ln_eps, ctx_.pool);
+  for (int r = 0; r < nreg_dec; ++r)
+    std::memcpy(dec_row + r * ld_dec, pw.dec_registers + int64_t(r) * c.dec_dim,
+                sizeof(float) * size_t(c.dec_dim));
+  arena_.reset(mark);
+}
+
+void Model::run_decoder(float* feat, const Geometry& g, const RunOptions& ro) {
+  const Pi3Config& c = config().pi3;
+  const Pi3Weights& pw = weights_->pi3();
+  const int64_t d = c.dec_dim, ld = 2 * d;
+  float* x = feat + d;  // the residual stream lives in the right half of the features
+  emit(ro, "dec.tokens", -1, x, g.t * g.s, d, ld);
+  BlockShape shape;
+  shape.heads = c.dec_heads;
+  shape.ln_eps = c.ln_eps;
+  shape.qk_eps = c.qk_norm_eps;
+  shape.rope = &rope2d_for(g.h, g.w, c.dec_registers, 0, int(d / c.dec_heads));
+  for (int i = 0; i < c.dec_depth; ++i) {
+    transformer_block(ctx_, pw.decoder[size_t(i)], shape, x, ld, g.t, g.s, i % 2 == 1);
+    emit(ro, "dec.block." + std::to_string(i), -1, x, g.t * g.s, d, ld);
+    if (i == c.dec_depth - 2) {  // kept for the 2-block concat: left half
+      const int64_t rows = int64_t(g.t) * g.s;
+      parallel_for(ctx_.pool, (rows + 255) / 256, [&](int64_t task, int) {
+        for (int64_t r = task * 256; r < std::min(rows, task * 256 + 256); ++r)
+          std::memcpy(feat + r * ld, x + r * ld, sizeof(float) * size_t(d));
+      });
+    }
+  }
+  emit(ro, "dec.concat", -1, feat, g.t * g.s, ld, ld);
+}
+
+namespace {
+
+// projects -> blocks (RoPE2D, no QK-norm, no LayerScale) -> linear_out on the patch rows.
+void head_decoder_forward(ExecContext& ctx, const HeadDecoderWeights& hw, const Pi3Config& c,
+                          const RopeTable& rope, const float* feat, int64_t ld_feat, int64_t s,
+                          float* out) {
+  const int64_t hd = hw.projects.n(), cout = hw.linear_out.n();
+  Arena::Mark mark = ctx.arena->mark();
+  float* x = ctx.arena->alloc_n<float>(size_t(s * hd));
+  linear_rows(ctx, feat, ld_feat, s, hw.projects, x, hd);
+  BlockShape shape;
+  shape.heads = c.head_heads;
+  shape.ln_eps = c.ln_eps;
+  shape.rope = &rope;
+  for (const auto& blk : hw.blocks) transformer_block(ctx, blk, shape, x, hd, 1, s, false);
+  const int64_t nreg = c.dec_registers;
+  linear_rows(ctx, x + nreg * hd, hd, s - nreg, hw.linear_out, out, cout);
+  ctx.arena->reset(mark);
+}
+
+}  // namespace
+
+void Model::run_heads(const float* feat, const Geometry& g, ChunkOutput* out,
+                      const RunOptions& ro) {
+  const Pi3Config& c = config().pi3;
+  const Pi3Weights& pw = weights_->pi3();
+  const int64_t ld = 2 * c.dec_dim, hd = c.head_dim, pix = int64_t(g.height) * g.width;
+  const int p = c.patch_size;
+  const RopeTable& rope = rope2d_for(g.h, g.w, c.dec_registers, 0, int(hd / c.head_heads));
+  for (int t = 0; t < g.t; ++t) {
+    const float* fr = feat + int64_t(t) * g.s * ld;
+    Arena::Mark mark = arena_.mark();
+    float* y = arena_.alloc_n<float>(size_t(g.p * std::max<int64_t>(hd, c.cam_dim)));
+    float* raw = arena_.alloc_n<float>(size_t(g.p * 3 * p * p));
+    float* shuffled = arena_.alloc_n<float>(size_t(pix * 3));
+
+    head_decoder_forward(ctx_, pw.point_decoder, c, rope, fr, ld, g.s, y);
+    emit(ro, "point_decoder.out", t, y, g.p, hd, hd);
+    linear_rows(ctx_, y, hd, g.p, pw.point_head, raw, 3 * p * p);
+    pixel_shuffle(raw, g.h, g.w, p, 3, shuffled);
+    float* local = out->local_points.data() + t * pix * 3;
+    for (int64_t i = 0; i < pix; ++i) {
+      float z = std::exp(shuffled[3 * i + 2]);
+      local[3 * i] = shuffled[3 * i] * z;
+      local[3 * i + 1] = shuffled[3 * i + 1] * z;
+      local[3 * i + 2] = z;
+    }
+    emit(ro, "local_points", t, local, pix, 3, 3);
+
+    head_decoder_forward(ctx_, pw.conf_decoder, c, rope, fr, ld, g.s, y);
+    emit(ro, "conf_decoder.out", t, y, g.p, hd, hd);
+    linear_rows(ctx_, y, hd, g.p, pw.conf_head, raw, p * p);
+    pixel_shuffle(raw, g.h, g.w, p, 1, out->conf.data() + t * pix);
+    emit(ro, "conf", t, out->conf.data() + t * pix, pix, 1, 1);
+
+    if (pw.has_camera) {
+      head_decoder_forward(ctx_, pw.camera_decoder, c, rope, fr, ld, g.s, y);
+      emit(ro, "camera_decoder.out", t, y, g.p, c.cam_dim, c.cam_dim);
+      float tr[3], r9[9];
+      camera_head_forward(ctx_, pw.camera_head, y, g.p, tr, r9);
+      emit(ro, "camera_head.t", t, tr, 1, 3, 3);
+      emit(ro, "camera_head.rot9", t, r9, 1, 9, 9);
+      out->pi3_poses[size_t(t)] = make_pose(rot9_to_so3(r9), tr);
+      emit(ro, "camera_poses", t, out->pi3_poses[size_t(t)].data(), 4, 4, 4);
+    }
+    // Pooled decoder features (loop-detection descriptor): mean over the patch tokens.
+    float* pooled = out->pooled_features.data() + t * ld;
+    for (int64_t j = 0; j < ld; ++j) {
+      double acc = 0;
+      for (int64_t r = c.dec_registers; r < g.s; ++r) acc += fr[r * ld + j];
+      pooled[j] = float(acc / double(g.p));
+    }
+    arena_.reset(mark);
+  }
+}
+
+ChunkOutput Model::run(const float* frames, int t, int height, int width, const RunOptions& ro) {
+  const ModelConfig& cfg = config();
+  const Pi3Config& c = cfg.pi3;
+  if (t <= 0) throw Error("model: a chunk needs at least one frame");
+  check_frame_size("model input", {width, height}, requirements());
+  Geometry g;
+  g.t = t;
+  g.height = height;
+  g.width = width;
+  g.h = height / c.patch_size;
+  g.w = width / c.patch_size;
+  g.p = int64_t(g.h) * g.w;
+  g.s_enc = 1 + c.enc_registers + g.p;
+  g.s = c.dec_registers + g.p;
+  ctx_.observer = ro.observer;
+
+  ChunkOutput out;
+  out.frames = t;
+  out.height = height;
+  out.width = width;
+  const int64_t pix = int64_t(height) * width;
+  out.local_points.assign(size_t(t * pix * 3), 0.0f);
+  out.conf.assign(size_t(t * pix), 0.0f);
+  out.pooled_dim = 2 * c.dec_dim;
+  out.pooled_features.assign(size_t(t) * size_t(out.pooled_dim), 0.0f);
+  if (has_pi3_camera()) out.pi3_poses.resize(size_t(t));
+
+  arena_.reset();
+  const int64_t ld = 2 * c.dec_dim;
+  float* feat = arena_.alloc_n<float>(size_t(t * g.s * ld));
+  const int64_t img_size = 3 * pix;
+  for (int f = 0; f < t; ++f) {
+    StageHook frame_hook;
+    RunOptions fro = ro;
+    if (ro.hook) {  // per-frame encoder stages carry the frame index
+      frame_hook = [&](const std::string& n, int, const float* d, int64_t r, int64_t cols,
+                       int64_t l) { (*ro.hook)(n, f, d, r, cols, l); };
+      fro.hook = &frame_hook;
+    }
+    encode_frame(frames + f * img_size, g, feat + f * g.s * ld, fro);
+  }
+  run_decoder(feat, g, ro);
+  run_heads(feat, g, &out, ro);
+  if (cfg.has_pose_decoder) out.poses = pose_decoder(feat, ld, g, &out, ro);
+
+  const std::vector<Pose>& world = (out.poses.empty() || ro.world_from_pi3) ? out.pi3_poses
+                                                                             : out.poses;
+  if (!world.empty()) {
+    out.world_points.resize(out.local_points.size());
+    parallel_for(ctx_.pool, t, [&](int64_t f, int) {
+      transform_points(world[size_t(f)], out.local_points.data() + f * pix * 3,
+                       out.world_points.data() + f * pix * 3, long(pix));
+    });
+  }
+  arena_.reset();
+  arena_.consolidate();
+  ctx_.observer = nullptr;
+  return out;
+}
+
+std::vector<Pose> Model::run_pose_decoder(const float* features, int t, int h, int w,
+                                          const RunOptions& ro) {
+  const Pi3Config& c = config().pi3;
+  if (!config().has_pose_decoder) throw Error(weights_->blob().path() + ": no pose decoder");
+  Geometry g;
+  g.t = t;
+  g.h = h;
+  g.w = w;
+  g.height = h * c.patch_size;
+  g.width = w * c.patch_size;
+  g.p = int64_t(h) * w;
+  g.s = c.dec_registers + g.p;
+  check_frame_size("pose decoder input", {g.width, g.height}, requirements());
+  ctx_.observer = ro.observer;
+  arena_.reset();
+  auto poses = pose_decoder(features, 2 * c.dec_dim, g, nullptr, ro);
+  arena_.reset();
+  ctx_.observer = nullptr;
+  return poses;
+}
+
+}  // namespace ffvo::model
