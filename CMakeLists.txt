@@ -49,6 +49,8 @@ if(NOT FFVO_RUNTIME_ONLY)
 endif()
 add_subdirectory(tools)
 
+include(FfvoInstall)
+
 if(FFVO_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

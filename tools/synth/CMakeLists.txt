@@ -1,5 +1,6 @@
 # ffvo_synth: procedural driving worlds rendered through the viewer's offscreen backend.
 file(GLOB FFVO_SYNTH_SRC CONFIGURE_DEPENDS src/*.cpp)
 add_library(ffvo_synth ${FFVO_SYNTH_SRC})
-target_include_directories(ffvo_synth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(ffvo_synth PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(ffvo_synth PUBLIC ffvo_viewer ffvo_runtime Eigen3::Eigen)
