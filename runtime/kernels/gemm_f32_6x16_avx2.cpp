@@ -1,0 +1,174 @@
+// AVX2 GEMM kernels: float weights (f32, f16 via F16C, bf16 pairs widened by shift / mask) as
+// 6 rows × 16 columns (12 ymm accumulators), four column blocks per 64-column panel; and s8
+// weights as 6 rows × 8 columns with int16 widening + vpmaddwd (no vpmaddubsw: its int16
+// pair sums saturate for u8·s8, see gemm_u8s8_s32_6x32c4_avx512.cpp).
+#include <immintrin.h>
+
+#include "gemm_epilogue_avx2.h"
+
+namespace ffvo {
+namespace gemm_detail {
+namespace {
+
+enum WKind { kF32 = 0, kF16 = 1, kBf16 = 2 };
+
+template <int MR>
+inline void fma_rows(__m256 (&acc)[MR][2], const float* a, int64_t lda, int64_t kk, __m256 b0,
+                     __m256 b1) {
+#pragma GCC unroll 6
+  for (int r = 0; r < MR; ++r) {
+    const __m256 av = _mm256_broadcast_ss(a + r * lda + kk);
+    acc[r][0] = _mm256_fmadd_ps(av, b0, acc[r][0]);
+    acc[r][1] = _mm256_fmadd_ps(av, b1, acc[r][1]);
+  }
+}
+
+// Columns cb*16 .. cb*16+15 of the panel.
+template <int MR, int KIND>
+void tile16(const float* a, int64_t lda, const uint8_t* wp, int64_t k, int cb, float* y) {
+  __m256 acc[MR][2];
+#pragma GCC unroll 6
+  for (int r = 0; r < MR; ++r) acc[r][0] = acc[r][1] = _mm256_setzero_ps();
+  if (KIND == kF32) {
+    const float* w = reinterpret_cast<const float*>(wp) + cb * 16;
+    for (int64_t kk = 0; kk < k; ++kk, w += 64)
+      fma_rows<MR>(acc, a, lda, kk, _mm256_load_ps(w), _mm256_load_ps(w + 8));
+  } else if (KIND == kF16) {
+    const uint16_t* w = reinterpret_cast<const uint16_t*>(wp) + cb * 16;
+    for (int64_t kk = 0; kk < k; ++kk, w += 64)
+      fma_rows<MR>(acc, a, lda, kk, _mm256_cvtph_ps(_mm_load_si128(reinterpret_cast<const __m128i*>(w))),
+                   _mm256_cvtph_ps(_mm_load_si128(reinterpret_cast<const __m128i*>(w + 8))));
+  } else {
+    const uint16_t* w = reinterpret_cast<const uint16_t*>(wp) + cb * 32;  // 16 cols × 2
+    const __m256i hi = _mm256_set1_epi32(int32_t(0xffff0000u));
+    int64_t kk = 0;
+    for (; kk < k; kk += 2, w += 128) {
+      const __m256i v0 = _mm256_load_si256(reinterpret_cast<const __m256i*>(w));
+      const __m256i v1 = _mm256_load_si256(reinterpret_cast<const __m256i*>(w + 16));
+      fma_rows<MR>(acc, a, lda, kk, _mm256_castsi256_ps(_mm256_slli_epi32(v0, 16)),
+                   _mm256_castsi256_ps(_mm256_slli_epi32(v1, 16)));
+      if (kk + 1 < k)
+        fma_rows<MR>(acc, a, lda, kk + 1, _mm256_castsi256_ps(_mm256_and_si256(v0, hi)),
+                     _mm256_castsi256_ps(_mm256_and_si256(v1, hi)));
+    }
+  }
+#pragma GCC unroll 6
+  for (int r = 0; r < MR; ++r) {
+    _mm256_storeu_ps(y + r * 64 + cb * 16, acc[r][0]);
+    _mm256_storeu_ps(y + r * 64 + cb * 16 + 8, acc[r][1]);
+  }
+}
+
+template <int MR, int KIND>
+void tile_float(const float* a, int64_t lda, const uint8_t* wp, int64_t k, float* y) {
+  for (int cb = 0; cb < 4; ++cb) tile16<MR, KIND>(a, lda, wp, k, cb, y);
+}
+
+template <int KIND>
+void panel_float(const GemmArgs& g, int64_t p, int64_t m0, int64_t m1) {
+  const uint8_t* pan = g.w + size_t(p) * g.panel_bytes;
+  const float* bias = reinterpret_cast<const float*>(pan + kFloatBiasOff);
+  const uint8_t* wp = pan + kFloatWeightOff;
+  const float* a = static_cast<const float*>(g.a);
+  const int64_t n0 = p * kPanelN, cols = g.n - n0 < kPanelN ? g.n - n0 : kPanelN;
+  alignas(64) float y[6 * 64];
+  for (int64_t m = m0; m < m1; m += 6) {
+    const int mr = m1 - m < 6 ? int(m1 - m) : 6;
+    const float* am = a + m * g.lda;
+    switch (mr) {
+      case 6: tile_float<6, KIND>(am, g.lda, wp, g.k, y); break;
+      case 5: tile_float<5, KIND>(am, g.lda, wp, g.k, y); break;
+      case 4: tile_float<4, KIND>(am, g.lda, wp, g.k, y); break;
+      case 3: tile_float<3, KIND>(am, g.lda, wp, g.k, y); break;
+      case 2: tile_float<2, KIND>(am, g.lda, wp, g.k, y); break;
+      default: tile_float<1, KIND>(am, g.lda, wp, g.k, y); break;
+    }
+    epilogue_tile_avx2(g, m, mr, n0, cols, bias, y);
+  }
+}
+
+// Columns cb*8 .. cb*8+7: 32 bytes (8 cols × 4 k) per k group. Each int32 lane holds half of
+// a column's group (two products); hadd + permute put the halves together at the end.
+template <int MR>
+void tile8_s8(const uint8_t* a, int64_t lda, const int8_t* w, int64_t groups, int cb, int32_t* out) {
+  __m256i acc[MR][2];
+#pragma GCC unroll 6
+  for (int r = 0; r < MR; ++r) acc[r][0] = acc[r][1] = _mm256_setzero_si256();
+  const int8_t* wc = w + cb * 32;
+  for (int64_t q = 0; q < groups; ++q, wc += 256) {
+    const __m256i v = _mm256_load_si256(reinterpret_cast<const __m256i*>(wc));
+    const __m256i b0 = _mm256_cvtepi8_epi16(_mm256_castsi256_si128(v));
+    const __m256i b1 = _mm256_cvtepi8_epi16(_mm256_extracti128_si256(v, 1));
+#pragma GCC unroll 6
+    for (int r = 0; r < MR; ++r) {
+      int32_t a4;
+      __builtin_memcpy(&a4, a + r * lda + 4 * q, 4);
+      const __m256i av = _mm256_broadcastq_epi64(_mm_cvtepu8_epi16(_mm_cvtsi32_si128(a4)));
+      acc[r][0] = _mm256_add_epi32(acc[r][0], _mm256_madd_epi16(av, b0));
+      acc[r][1] = _mm256_add_epi32(acc[r][1], _mm256_madd_epi16(av, b1));
+    }
+  }
+#pragma GCC unroll 6
+  for (int r = 0; r < MR; ++r) {
+    const __m256i s = _mm256_permute4x64_epi64(_mm256_hadd_epi32(acc[r][0], acc[r][1]), 0xd8);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + r * 64 + cb * 8), s);
+  }
+}
+
+template <int MR>
+void tile_s8(const uint8_t* a, int64_t lda, const int8_t* w, int64_t groups, int32_t* out) {
+  for (int cb = 0; cb < 8; ++cb) tile8_s8<MR>(a, lda, w, groups, cb, out);
+}
+
+void panel_s8(const GemmArgs& g, int64_t p, int64_t m0, int64_t m1) {
+  const uint8_t* pan = g.w + size_t(p) * g.panel_bytes;
+  const int32_t* colsum = reinterpret_cast<const int32_t*>(pan + kS8ColsumOff);
+  const float* wscale = reinterpret_cast<const float*>(pan + kS8ScaleOff);
+  const float* bias = reinterpret_cast<const float*>(pan + kS8BiasOff);
+  const int8_t* w = reinterpret_cast<const int8_t*>(pan + kS8WeightOff);
+  const uint8_t* a = static_cast<const uint8_t*>(g.a);
+  const int64_t groups = k_pad4(g.k) / 4;
+  const int64_t n0 = p * kPanelN, cols = g.n - n0 < kPanelN ? g.n - n0 : kPanelN;
+  alignas(64) int32_t acc[6 * 64];
+  alignas(64) float y[6 * 64];
+  for (int64_t m = m0; m < m1; m += 6) {
+    const int mr = m1 - m < 6 ? int(m1 - m) : 6;
+    const uint8_t* am = a + m * g.lda;
+    switch (mr) {
+      case 6: tile_s8<6>(am, g.lda, w, groups, acc); break;
+      case 5: tile_s8<5>(am, g.lda, w, groups, acc); break;
+      case 4: tile_s8<4>(am, g.lda, w, groups, acc); break;
+      case 3: tile_s8<3>(am, g.lda, w, groups, acc); break;
+      case 2: tile_s8<2>(am, g.lda, w, groups, acc); break;
+      default: tile_s8<1>(am, g.lda, w, groups, acc); break;
+    }
+    for (int r = 0; r < mr; ++r) {
+      const int32_t zero = g.a_zero[m + r];
+      const float sa = g.a_scale[m + r];
+      for (int j = 0; j < 64; ++j) {
+        const int32_t v = acc[r * 64 + j] - zero * colsum[j];
+        if (g.s32) {
+          if (j < cols) g.s32[(m + r) * g.ld_s32 + n0 + j] = v;
+        } else {
+          y[r * 64 + j] = float(v) * (sa * wscale[j]);
+        }
+      }
+    }
+    if (!g.s32) epilogue_tile_avx2(g, m, mr, n0, cols, bias, y);
+  }
+}
+
+}  // namespace
+
+bool gemm_kernels_avx2(WeightType t, GemmKernel* out) {
+  switch (t) {
+    case WeightType::F32: *out = {panel_float<kF32>, "gemm_f32_f32_6x16_avx2", AKind::F32, 6}; return true;
+    case WeightType::F16: *out = {panel_float<kF16>, "gemm_f32_f16w_6x16_avx2", AKind::F32, 6}; return true;
+    case WeightType::BF16: *out = {panel_float<kBf16>, "gemm_f32_bf16w_6x16k2_avx2", AKind::F32, 6}; return true;
+    case WeightType::S8: *out = {panel_s8, "gemm_u8s8_s32_6x8c4_avx2_madd16", AKind::U8, 6}; return true;
+  }
+  return false;
+}
+
+}  // namespace gemm_detail
+}  // namespace ffvo
