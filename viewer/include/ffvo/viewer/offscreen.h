@@ -1,0 +1,21 @@
+// The offscreen backend: OSMesa (llvmpipe), no display and no X server. Renders a scene into a
+// framebuffer object and reads it back; output is byte-identical from run to run.
+#pragma once
+#include "ffvo/viewer/camera.h"
+#include "ffvo/viewer/image.h"
+#include "ffvo/viewer/render_options.h"
+#include "ffvo/viewer/renderer.h"
+#include "ffvo/viewer/scene.h"
+
+namespace ffvo::viewer {
+
+struct OffscreenTiming {
+  double upload_s = 0, draw_s = 0, readback_s = 0;
+};
+
+// Throws ffvo::Error when the scene is empty or not finite (check_scene), when the camera sees
+// none of it ("the view contains nothing"), or when the image comes out all background.
+Image render_offscreen(const Scene& s, const Camera& camera, const RenderOptions& opt,
+                       RenderStats* stats = nullptr, OffscreenTiming* timing = nullptr);
+
+}  // namespace ffvo::viewer

@@ -1,0 +1,243 @@
+// One shader program (position + RGBA8 colour, a point size) draws everything: points by
+// chunk VBOs, lines for trajectories / frustums / grid, and the pixel-space overlay.
+#include "ffvo/viewer/renderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "colour_map.h"
+#include "draw_lists.h"
+#include "ffvo/runtime/error.h"
+
+namespace ffvo::viewer {
+
+namespace {
+
+constexpr size_t kChunkPoints = size_t(1) << 20;  // 16 MB a VBO
+
+const char* kVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 position;
+layout(location = 1) in vec4 colour;
+uniform mat4 mvp;
+uniform float point_size;
+out vec4 v_colour;
+void main() {
+  gl_Position = mvp * vec4(position, 1.0);
+  gl_PointSize = point_size;
+  v_colour = colour;
+}
+)";
+
+const char* kFragmentShader = R"(#version 330 core
+in vec4 v_colour;
+out vec4 frag;
+void main() { frag = v_colour; }
+)";
+
+struct Chunk {
+  GLuint vao = 0, vbo = 0;
+  GLsizei count = 0;
+};
+
+}  // namespace
+
+struct Renderer::Impl {
+  gl::Functions gl;
+  GLuint program = 0;
+  GLint loc_mvp = -1, loc_point_size = -1;
+  std::vector<Chunk> chunks;
+  GLuint dyn_vao = 0, dyn_vbo = 0;  // per-frame lines and overlay
+  Scene scene;
+  ColourRange range;
+  ColourMode uploaded_mode = ColourMode::kRgb;
+  size_t uploaded_budget = ~size_t(0);
+  double ground_height = 0;
+
+  GLuint compile(GLenum type, const char* src) {
+    const GLuint s = gl.CreateShader(type);
+    gl.ShaderSource(s, 1, &src, nullptr);
+    gl.CompileShader(s);
+    GLint ok = 0;
+    gl.GetShaderiv(s, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+      char log[2048] = {0};
+      gl.GetShaderInfoLog(s, sizeof log, nullptr, log);
+      throw Error(std::string("renderer: shader does not compile: ") + log);
+    }
+    return s;
+  }
+
+  void setup_attributes() {
+    gl.EnableVertexAttribArray(0);
+    gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex), nullptr);
+    gl.EnableVertexAttribArray(1);
+    gl.VertexAttribPointer(1, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(Vertex),
+                           reinterpret_cast<const void*>(offsetof(Vertex, r)));
+  }
+
+  void free_chunks() {
+    for (Chunk& c : chunks) {
+      gl.DeleteBuffers(1, &c.vbo);
+      gl.DeleteVertexArrays(1, &c.vao);
+    }
+    chunks.clear();
+  }
+
+  void draw_list(const std::vector<Vertex>& v, GLenum mode) {
+    if (v.empty()) return;
+    gl.BindVertexArray(dyn_vao);
+    gl.BindBuffer(GL_ARRAY_BUFFER, dyn_vbo);
+    gl.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(v.size() * sizeof(Vertex)), v.data(), GL_STREAM_DRAW);
+    gl.DrawArrays(mode, 0, GLsizei(v.size()));
+  }
+
+  void set_mvp(const Mat4& m) {
+    float f[16];
+    for (int i = 0; i < 16; ++i) f[i] = float(m[i]);
+    gl.UniformMatrix4fv(loc_mvp, 1, GL_FALSE, f);
+  }
+};
+
+Renderer::Renderer(const gl::Functions& gl) : impl_(new Impl) {
+  Impl& m = *impl_;
+  m.gl = gl;
+  const GLuint vs = m.compile(GL_VERTEX_SHADER, kVertexShader);
+  const GLuint fs = m.compile(GL_FRAGMENT_SHADER, kFragmentShader);
+  m.program = gl.CreateProgram();
+  gl.AttachShader(m.program, vs);
+  gl.AttachShader(m.program, fs);
+  gl.LinkProgram(m.program);
+  gl.DeleteShader(vs);
+  gl.DeleteShader(fs);
+  GLint ok = 0;
+  gl.GetProgramiv(m.program, GL_LINK_STATUS, &ok);
+  if (!ok) throw Error("renderer: shader program does not link");
+  m.loc_mvp = gl.GetUniformLocation(m.program, "mvp");
+  m.loc_point_size = gl.GetUniformLocation(m.program, "point_size");
+  gl.GenVertexArrays(1, &m.dyn_vao);
+  gl.GenBuffers(1, &m.dyn_vbo);
+  gl.BindVertexArray(m.dyn_vao);
+  gl.BindBuffer(GL_ARRAY_BUFFER, m.dyn_vbo);
+  m.setup_attributes();
+}
+
+Renderer::~Renderer() {
+  Impl& m = *impl_;
+  m.free_chunks();
+  m.gl.DeleteBuffers(1, &m.dyn_vbo);
+  m.gl.DeleteVertexArrays(1, &m.dyn_vao);
+  m.gl.DeleteProgram(m.program);
+}
+
+void Renderer::set_scene(const Scene& s, const RenderOptions& opt) {
+  check_scene(s, "scene");
+  impl_->scene = s;
+  impl_->scene.up = normalized(s.up);
+  impl_->ground_height = 0;
+  if (s.points.count) {
+    impl_->ground_height = height_percentile(impl_->scene, 0.05);
+  } else {
+    double lo = 1e300;
+    for (const TrajectoryView& t : s.trajectories)
+      for (size_t i = 0; i < t.count; ++i)
+        lo = std::min(lo, t.positions[i * 3] * impl_->scene.up.x + t.positions[i * 3 + 1] * impl_->scene.up.y +
+                              t.positions[i * 3 + 2] * impl_->scene.up.z);
+    impl_->ground_height = lo < 1e300 ? lo : 0;
+  }
+  impl_->uploaded_budget = ~size_t(0);
+  update_points(opt);
+}
+
+void Renderer::update_points(const RenderOptions& opt) {
+  Impl& m = *impl_;
+  if (m.uploaded_budget == opt.point_budget && m.uploaded_mode == opt.colour) return;
+  const Scene& s = m.scene;
+  m.range = colour_range(s, opt.colour);
+  m.free_chunks();
+  const size_t n = s.points.count;
+  const size_t stride = (opt.point_budget && n > opt.point_budget)
+                            ? (n + opt.point_budget - 1) / opt.point_budget : 1;
+  std::vector<Vertex> staging;
+  staging.reserve(std::min(kChunkPoints, n / stride + 1));
+  size_t drawn = 0;
+  auto flush = [&] {
+    if (staging.empty()) return;
+    Chunk c;
+    m.gl.GenVertexArrays(1, &c.vao);
+    m.gl.GenBuffers(1, &c.vbo);
+    m.gl.BindVertexArray(c.vao);
+    m.gl.BindBuffer(GL_ARRAY_BUFFER, c.vbo);
+    m.gl.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(staging.size() * sizeof(Vertex)), staging.data(),
+                    GL_STATIC_DRAW);
+    m.setup_attributes();
+    c.count = GLsizei(staging.size());
+    m.chunks.push_back(c);
+    staging.clear();
+  };
+  for (size_t i = 0; i < n; i += stride) {
+    const float* p = s.points.xyz + i * 3;
+    const auto col = point_colour(s, opt.colour, m.range, i);
+    staging.push_back({p[0], p[1], p[2], col[0], col[1], col[2], 255});
+    ++drawn;
+    if (staging.size() == kChunkPoints) flush();
+  }
+  flush();
+  m.uploaded_budget = opt.point_budget;
+  m.uploaded_mode = opt.colour;
+  stats_.points_total = n;
+  stats_.points_drawn = drawn;
+  stats_.chunks = m.chunks.size();
+  if (m.gl.GetError() != GL_NO_ERROR)
+    throw Error("renderer: OpenGL could not take the point buffers (out of memory?)");
+}
+
+void Renderer::draw(const Camera& camera, const RenderOptions& opt) {
+  Impl& m = *impl_;
+  const gl::Functions& gl = m.gl;
+  update_points(opt);
+  gl.Viewport(0, 0, camera.width, camera.height);
+  gl.ClearColor(opt.background[0] / 255.0f, opt.background[1] / 255.0f, opt.background[2] / 255.0f, 1.0f);
+  gl.ClearDepth(1.0);
+  gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  gl.Enable(GL_DEPTH_TEST);
+  gl.DepthFunc(GL_LESS);
+  gl.Enable(GL_PROGRAM_POINT_SIZE);
+  gl.Disable(GL_BLEND);
+  gl.UseProgram(m.program);
+  m.set_mvp(camera.view_proj());
+
+  DrawLists lists;
+  build_world_lists(m.scene, camera, opt, m.ground_height, &lists);
+  gl.Uniform1f(m.loc_point_size, 1.0f);
+  gl.LineWidth(1.0f);
+  m.draw_list(lists.grid, GL_LINES);
+
+  if (opt.show_points) {
+    gl.Uniform1f(m.loc_point_size, opt.point_size);
+    for (const Chunk& c : m.chunks) {
+      gl.BindVertexArray(c.vao);
+      gl.DrawArrays(GL_POINTS, 0, c.count);
+    }
+  }
+  gl.LineWidth(1.0f);
+  m.draw_list(lists.frustums, GL_LINES);
+  gl.LineWidth(opt.line_width);
+  m.draw_list(lists.trajectory, GL_LINES);
+  gl.LineWidth(1.0f);
+
+  build_overlay(m.scene, camera, opt, stats_, m.range, &lists);
+  gl.Disable(GL_DEPTH_TEST);
+  gl.Enable(GL_BLEND);
+  gl.BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+  m.set_mvp(orthographic(0, camera.width, 0, camera.height, -1, 1));
+  m.draw_list(lists.ui_triangles, GL_TRIANGLES);
+  m.draw_list(lists.ui_lines, GL_LINES);
+  gl.Uniform1f(m.loc_point_size, lists.text_cell);
+  m.draw_list(lists.ui_text, GL_POINTS);
+  gl.Disable(GL_BLEND);
+  gl.BindVertexArray(0);
+  gl.GetError();  // wide lines are optional in core profiles; a refusal only thins them
+}
+
+}  // namespace ffvo::viewer
