@@ -14,7 +14,9 @@ TEST(Arena, AllocationsAreAlignedAndDisjoint) {
   for (size_t n : {1, 3, 64, 65, 1000, 7}) {
     uint8_t* p = static_cast<uint8_t*>(a.alloc(n));
     ASSERT_EQ(reinterpret_cast<uintptr_t>(p) % Arena::kAlign, 0u);
-    if (prev) EXPECT_GE(p, prev + 1);
+    if (prev) {
+      EXPECT_GE(p, prev + 1);
+    }
     for (size_t i = 0; i < n; ++i) p[i] = uint8_t(i);  // writable (ASan checks the bounds)
     prev = p;
   }
