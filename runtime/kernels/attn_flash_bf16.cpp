@@ -1,0 +1,140 @@
+// BF16 flash attention on vdpbf16ps (AVX512-BF16). Same driver, tile (64 queries) and
+// microkernel shape as the f32 AVX-512 kernel, but both inner products take bf16 pairs:
+//   scores: qt holds (q[i][2p], q[i][2p+1]) pairs as qt[p][i] (32-bit words), a key's pair is
+//           broadcast: S^T[j][i] += k[j][2p] q[i][2p] + k[j][2p+1] q[i][2p+1];
+//   values: P^T and v are paired along keys: pb[j/2][i] = (p[j][i], p[j+1][i]),
+//           vb[j/2][c] = (v[j][c], v[j+1][c]); O^T[c][i] += pair dot.
+// The k and v rows of a key block are converted once per query tile (about 6 % of the dot
+// work at head_dim 64); softmax and accumulation stay f32.
+#include "vmath_avx512.h"  // first: it sets the diagnostics for the intrinsics
+
+#include "attn_flash_driver.h"
+#include "attn_kernels.h"
+#include "attn_ops_avx512.h"
+
+namespace ffvo {
+namespace kern {
+namespace {
+
+inline __m512bh as_bh(__m512i x) { return (__m512bh)x; }
+
+// 16 bf16 pairs (a[i], b[i]) from two f32 vectors, a in the low half of each 32-bit word.
+inline __m512i pair_bf16(__m512 a, __m512 b) {
+  const __m512i idx = _mm512_set_epi16(31, 15, 30, 14, 29, 13, 28, 12, 27, 11, 26, 10, 25, 9, 24, 8,
+                                       23, 7, 22, 6, 21, 5, 20, 4, 19, 3, 18, 2, 17, 1, 16, 0);
+  return _mm512_permutexvar_epi16(idx, (__m512i)_mm512_cvtne2ps_pbh(b, a));
+}
+
+inline __m512i bcast32(const uint32_t* p) {
+  return _mm512_set1_epi32(int(*p));
+}
+
+struct Bf16Kernels : Avx512Ops {
+  template <int QV>
+  static void pack_q(const float* q, int64_t ldq, int64_t nq, int hd, bool, FlashScratch& sc) {
+    constexpr int QT = QV * W;
+    uint32_t* qt = sc.qt.get<uint32_t>(size_t(hd / 2) * QT);
+    alignas(64) uint32_t row[64];  // hd <= 128: 64 pairs
+    for (int64_t i = 0; i < QT; ++i) {
+      if (i < nq) {
+        for (int c = 0; c < hd; c += 16) {
+          _mm256_store_si256(reinterpret_cast<__m256i*>(row + c / 2),
+                             (__m256i)_mm512_cvtneps_pbh(_mm512_loadu_ps(q + i * ldq + c)));
+        }
+      } else {
+        std::memset(row, 0, sizeof(row));
+      }
+      for (int p = 0; p < hd / 2; ++p) qt[p * QT + i] = row[p];
+    }
+  }
+
+  template <int QV, int R>
+  static void qk_micro(const uint32_t* qt, const uint32_t* kb, int hd, float* s) {
+    constexpr int QT = QV * W;
+    __m512 acc[R][QV];
+    for (int r = 0; r < R; ++r)
+      for (int v = 0; v < QV; ++v) acc[r][v] = _mm512_setzero_ps();
+    const int half = hd / 2;
+    for (int p = 0; p < half; ++p) {
+      __m512i qv[QV];
+      for (int v = 0; v < QV; ++v) qv[v] = _mm512_loadu_si512(qt + p * QT + v * W);
+      for (int r = 0; r < R; ++r) {
+        const __m512i kv = bcast32(kb + r * half + p);
+        for (int v = 0; v < QV; ++v) acc[r][v] = _mm512_dpbf16_ps(acc[r][v], as_bh(kv), as_bh(qv[v]));
+      }
+    }
+    for (int r = 0; r < R; ++r)
+      for (int v = 0; v < QV; ++v) _mm512_storeu_ps(s + r * QT + v * W, acc[r][v]);
+  }
+
+  template <int QV>
+  static void qk(const float* k, int64_t ldk, int nk, int hd, FlashScratch& sc, float* s) {
+    constexpr int QT = QV * W;
+    const int half = hd / 2;
+    uint32_t* kb = sc.kb.get<uint32_t>(size_t(kBlockKeys) * half);
+    for (int j = 0; j < nk; ++j) {
+      for (int c = 0; c < hd; c += 16) {
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(kb + j * half + c / 2),
+                            (__m256i)_mm512_cvtneps_pbh(_mm512_loadu_ps(k + j * ldk + c)));
+      }
+    }
+    const uint32_t* qt = static_cast<const uint32_t*>(sc.qt.p);
+    int j = 0;
+    for (; j + kRK <= nk; j += kRK) qk_micro<QV, kRK>(qt, kb + j * half, hd, s + j * QT);
+    for (; j < nk; ++j) qk_micro<QV, 1>(qt, kb + j * half, hd, s + j * QT);
+  }
+
+  template <int QV, int R>
+  static void pv_micro(const uint32_t* vb, int hd, int nk2, const uint32_t* pb, float* ot) {
+    constexpr int QT = QV * W;
+    __m512 acc[R][QV];
+    for (int r = 0; r < R; ++r)
+      for (int u = 0; u < QV; ++u) acc[r][u] = _mm512_loadu_ps(ot + r * QT + u * W);
+    for (int j = 0; j < nk2; ++j) {
+      __m512i pv[QV];
+      for (int u = 0; u < QV; ++u) pv[u] = _mm512_loadu_si512(pb + j * QT + u * W);
+      for (int r = 0; r < R; ++r) {
+        const __m512i vv = bcast32(vb + j * hd + r);
+        for (int u = 0; u < QV; ++u) acc[r][u] = _mm512_dpbf16_ps(acc[r][u], as_bh(vv), as_bh(pv[u]));
+      }
+    }
+    for (int r = 0; r < R; ++r)
+      for (int u = 0; u < QV; ++u) _mm512_storeu_ps(ot + r * QT + u * W, acc[r][u]);
+  }
+
+  template <int QV>
+  static void pv(const float* v, int64_t ldv, int nk, int hd, const float* p, FlashScratch& sc,
+                 float* ot) {
+    constexpr int QT = QV * W;
+    const int nk2 = (nk + 1) / 2;
+    uint32_t* vb = sc.vb.get<uint32_t>(size_t(kBlockKeys / 2 + 1) * hd);
+    uint32_t* pb = sc.pb.get<uint32_t>(size_t(kBlockKeys / 2 + 1) * QT);
+    for (int j2 = 0; j2 < nk2; ++j2) {
+      const int j = 2 * j2;
+      const bool odd_tail = j + 1 >= nk;  // the last key of an odd block pairs with zero
+      for (int c = 0; c < hd; c += 16) {
+        const __m512 a = _mm512_loadu_ps(v + j * ldv + c);
+        const __m512 b = odd_tail ? _mm512_setzero_ps() : _mm512_loadu_ps(v + (j + 1) * ldv + c);
+        _mm512_storeu_si512(vb + j2 * hd + c, pair_bf16(a, b));
+      }
+      for (int u = 0; u < QV; ++u) {
+        const __m512 a = _mm512_loadu_ps(p + j * QT + u * W);
+        const __m512 b = odd_tail ? _mm512_setzero_ps() : _mm512_loadu_ps(p + (j + 1) * QT + u * W);
+        _mm512_storeu_si512(pb + j2 * QT + u * W, pair_bf16(a, b));
+      }
+    }
+    int c = 0;
+    for (; c + kRC <= hd; c += kRC) pv_micro<QV, kRC>(vb + c, hd, nk2, pb, ot + c * QT);
+    for (; c + 2 <= hd; c += 2) pv_micro<QV, 2>(vb + c, hd, nk2, pb, ot + c * QT);
+    for (; c < hd; ++c) pv_micro<QV, 1>(vb + c, hd, nk2, pb, ot + c * QT);
+  }
+};
+
+}  // namespace
+
+void attn_flash_bf16(const AttentionArgs& a, ThreadPool* pool) {
+  flash_run<Bf16Kernels>(a, false, pool);
+}
+
+}  // namespace kern
+}  // namespace ffvo

@@ -1,0 +1,276 @@
+// Internal: the flash-attention algorithm, written once over a "policy" that supplies the SIMD
+// vector operations and the two register-blocked microkernels. Each ISA file includes this
+// header and instantiates it with its own policy; everything here has internal linkage, so the
+// per-ISA copies (compiled with different flags) never meet at link time.
+//
+// Work unit: one query tile (QT = QV x W rows) of one head of one batch. The tile's queries are
+// packed transposed, qt[c][i], so that the score microkernel computes S^T = K . Q^T with a
+// broadcast of one key element against QV vectors of queries: K and V are read in place from
+// their strided rows (no repacking in f32), and the softmax statistics of the QT queries are
+// plain vectors (max and sum over keys are element-wise over S^T rows; no horizontal ops).
+//   S^T[j][i] = sum_c k[j][c] qt[c][i]                       (qk microkernel, RK keys x QV vecs)
+//   m' = max(m, max_j S^T[j]), alpha = e^{scale (m - m')},  P^T = e^{scale (S^T - m')}
+//   l = alpha l + sum_j P^T[j],  O^T = alpha O^T + sum_j v[j][c] P^T[j][i]
+//                                                            (pv microkernel, RC dims x QV vecs)
+// Finally o[i][c] = O^T[c][i] / l[i]. Rows fully masked so far keep m = -FLT_MAX (not -inf),
+// so no inf - inf appears; their p are exactly 0.
+#pragma once
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <vector>
+
+#include "ffvo/runtime/attention.h"
+#include "ffvo/runtime/half.h"
+#include "ffvo/runtime/thread_pool.h"
+
+namespace ffvo {
+namespace kern {
+namespace {
+
+// 64-byte aligned scratch, grown on demand.
+struct AlignedBuf {
+  void* p = nullptr;
+  size_t bytes = 0;
+  AlignedBuf() = default;
+  AlignedBuf(const AlignedBuf&) = delete;
+  AlignedBuf& operator=(const AlignedBuf&) = delete;
+  ~AlignedBuf() { std::free(p); }
+  template <class T>
+  T* get(size_t n) {
+    const size_t need = ((n * sizeof(T)) + 63) & ~size_t(63);
+    if (need > bytes) {
+      std::free(p);
+      p = std::aligned_alloc(64, need);
+      if (!p) throw std::bad_alloc();
+      bytes = need;
+    }
+    return static_cast<T*>(p);
+  }
+};
+
+struct FlashScratch {
+  AlignedBuf qt, s, ot, kr, vr, kb, vb, pb;
+};
+
+inline float round_bf16(float x) { return bf16_to_f32(f32_to_bf16(x)); }
+
+template <class P, int QV>
+void flash_tile(const AttentionArgs& a, bool emulate_bf16, int64_t b, int h, int64_t i0,
+                int64_t nq, FlashScratch& sc) {
+  using V = typename P::V;
+  constexpr int W = P::W, QT = QV * W, KB = P::kBlockKeys;
+  const int hd = a.head_dim;
+  const float* q = a.q + b * a.batch_q + i0 * a.ld_q + int64_t(h) * hd;
+  const float* kbase = a.k + b * a.batch_k + int64_t(h) * hd;
+  const float* vbase = a.v + b * a.batch_v + int64_t(h) * hd;
+  float* o = a.o + b * a.batch_o + i0 * a.ld_o + int64_t(h) * hd;
+
+  P::template pack_q<QV>(q, a.ld_q, nq, hd, emulate_bf16, sc);
+
+  int64_t kv0 = 0, kv1 = a.n_kv;
+  const bool windowed = a.kv_begin != nullptr;
+  if (windowed) {
+    kv0 = a.n_kv;
+    kv1 = 0;
+    for (int64_t i = 0; i < nq; ++i) {
+      kv0 = std::min(kv0, a.kv_begin[i0 + i]);
+      kv1 = std::max(kv1, a.kv_end[i0 + i]);
+    }
+  }
+  float* s = sc.s.get<float>(size_t(KB) * QT);
+  float* ot = sc.ot.get<float>(size_t(hd) * QT);
+  std::memset(ot, 0, sizeof(float) * size_t(hd) * QT);
+  V vm[QV], vl[QV];
+  for (int v = 0; v < QV; ++v) {
+    vm[v] = P::set1(-FLT_MAX);
+    vl[v] = P::zero();
+  }
+  const V vscale = P::set1(a.scale);
+
+  for (int64_t j0 = kv0; j0 < kv1; j0 += KB) {
+    const int nk = int(std::min<int64_t>(KB, kv1 - j0));
+    const float* kp = kbase + j0 * a.ld_k;
+    const float* vp = vbase + j0 * a.ld_v;
+    int64_t ldk = a.ld_k, ldv = a.ld_v;
+    if (emulate_bf16) {  // rounded copies of this block's k and v rows
+      float* kr = sc.kr.get<float>(size_t(KB) * hd);
+      float* vr = sc.vr.get<float>(size_t(KB) * hd);
+      for (int j = 0; j < nk; ++j) {
+        for (int c = 0; c < hd; ++c) {
+          kr[j * hd + c] = round_bf16(kp[j * a.ld_k + c]);
+          vr[j * hd + c] = round_bf16(vp[j * a.ld_v + c]);
+        }
+      }
+      kp = kr;
+      vp = vr;
+      ldk = ldv = hd;
+    }
+    P::template qk<QV>(kp, ldk, nk, hd, sc, s);
+
+    if (windowed) {  // -inf outside each query's own window
+      for (int64_t i = 0; i < nq; ++i) {
+        const int64_t lo = a.kv_begin[i0 + i] - j0, hi = a.kv_end[i0 + i] - j0;
+        if (lo <= 0 && hi >= nk) continue;
+        for (int j = 0; j < nk; ++j) {
+          if (j < lo || j >= hi) s[size_t(j) * QT + size_t(i)] = -INFINITY;
+        }
+      }
+    }
+    V bm[QV], lsum[QV], nsm[QV], alpha[QV];
+    for (int v = 0; v < QV; ++v) bm[v] = vm[v];
+    for (int j = 0; j < nk; ++j) {
+      for (int v = 0; v < QV; ++v) bm[v] = P::max(bm[v], P::load(s + j * QT + v * W));
+    }
+    for (int v = 0; v < QV; ++v) {
+      alpha[v] = P::exp(P::mul(P::sub(vm[v], bm[v]), vscale));
+      vm[v] = bm[v];
+      // -m' scale, capped so that a row still fully masked (m' = -FLT_MAX) with scale > 1
+      // gives -inf + FLT_MAX = -inf (p = 0), never -inf + inf.
+      nsm[v] = P::min(P::mul(P::sub(P::zero(), bm[v]), vscale), P::set1(FLT_MAX));
+      lsum[v] = P::zero();
+    }
+    for (int j = 0; j < nk; ++j) {
+      for (int v = 0; v < QV; ++v) {
+        const V p = P::exp(P::fmadd(P::load(s + j * QT + v * W), vscale, nsm[v]));
+        lsum[v] = P::add(lsum[v], p);
+        P::store(s + j * QT + v * W, p);
+      }
+    }
+    for (int v = 0; v < QV; ++v) vl[v] = P::fmadd(vl[v], alpha[v], lsum[v]);
+    for (int c = 0; c < hd; ++c) {
+      for (int v = 0; v < QV; ++v) {
+        P::store(ot + c * QT + v * W, P::mul(P::load(ot + c * QT + v * W), alpha[v]));
+      }
+    }
+    if (emulate_bf16) {
+      for (int j = 0; j < nk; ++j) {
+        for (int i = 0; i < QT; ++i) s[j * QT + i] = round_bf16(s[j * QT + i]);
+      }
+    }
+    P::template pv<QV>(vp, ldv, nk, hd, s, sc, ot);
+  }
+
+  alignas(64) float inv[QT];
+  for (int v = 0; v < QV; ++v) P::store(inv + v * W, P::div(P::set1(1.0f), vl[v]));
+  for (int64_t i = 0; i < nq; ++i) {
+    float* orow = o + i * a.ld_o;
+    for (int c = 0; c < hd; ++c) orow[c] = ot[c * QT + i] * inv[i];
+  }
+}
+
+// Runs all (batch x head x query tile) tasks of one call with policy P.
+template <class P>
+void flash_run(const AttentionArgs& a, bool emulate_bf16, ThreadPool* pool) {
+  constexpr int QTmax = P::kMaxQV * P::W;
+  const int64_t tiles = (a.n_q + QTmax - 1) / QTmax;
+  const int64_t tasks = a.batch * a.heads * tiles;
+  const int n_threads = pool ? std::max(1, pool->n_threads()) : 1;
+  std::vector<FlashScratch> scratch(static_cast<size_t>(n_threads));
+  parallel_for(pool, tasks, [&](int64_t t, int thread) {
+    const int64_t tile = t % tiles, bh = t / tiles;
+    const int h = int(bh % a.heads);
+    const int64_t b = bh / a.heads;
+    const int64_t i0 = tile * QTmax, nq = std::min<int64_t>(QTmax, a.n_q - i0);
+    const int qv = int((nq + P::W - 1) / P::W);
+    FlashScratch& sc = scratch[size_t(thread)];
+    switch (qv) {
+      case 1: flash_tile<P, 1>(a, emulate_bf16, b, h, i0, nq, sc); break;
+      case 2:
+        if constexpr (P::kMaxQV >= 2) flash_tile<P, 2>(a, emulate_bf16, b, h, i0, nq, sc);
+        break;
+      case 3:
+        if constexpr (P::kMaxQV >= 3) flash_tile<P, 3>(a, emulate_bf16, b, h, i0, nq, sc);
+        break;
+      default:
+        if constexpr (P::kMaxQV >= 4) flash_tile<P, 4>(a, emulate_bf16, b, h, i0, nq, sc);
+        break;
+    }
+  });
+}
+
+// The f32 microkernels, generic over the vector operations of P (used by the generic, avx2 and
+// avx512 policies through F32Kernels<Ops>).
+template <class Ops>
+struct F32Kernels : Ops {
+  using V = typename Ops::V;
+  static constexpr int W = Ops::W;
+
+  template <int QV>
+  static void pack_q(const float* q, int64_t ldq, int64_t nq, int hd, bool round,
+                     FlashScratch& sc) {
+    constexpr int QT = QV * W;
+    float* qt = sc.qt.get<float>(size_t(hd) * QT);
+    for (int c = 0; c < hd; ++c) {
+      for (int64_t i = 0; i < QT; ++i) {
+        float x = i < nq ? q[i * ldq + c] : 0.0f;
+        qt[c * QT + i] = round ? round_bf16(x) : x;
+      }
+    }
+  }
+
+  // S^T rows j..j+R-1 for all QT queries: R broadcasts x QV vector loads -> R*QV FMAs per c.
+  template <int QV, int R>
+  static void qk_micro(const float* qt, const float* k, int64_t ldk, int hd, float* s) {
+    constexpr int QT = QV * W;
+    V acc[R][QV];
+    for (int r = 0; r < R; ++r)
+      for (int v = 0; v < QV; ++v) acc[r][v] = Ops::zero();
+    for (int c = 0; c < hd; ++c) {
+      V qv[QV];
+      for (int v = 0; v < QV; ++v) qv[v] = Ops::load(qt + c * QT + v * W);
+      for (int r = 0; r < R; ++r) {
+        const V kb = Ops::set1(k[r * ldk + c]);
+        for (int v = 0; v < QV; ++v) acc[r][v] = Ops::fmadd(kb, qv[v], acc[r][v]);
+      }
+    }
+    for (int r = 0; r < R; ++r)
+      for (int v = 0; v < QV; ++v) Ops::store(s + r * QT + v * W, acc[r][v]);
+  }
+
+  template <int QV>
+  static void qk(const float* k, int64_t ldk, int nk, int hd, FlashScratch& sc, float* s) {
+    constexpr int QT = QV * W, RK = Ops::kRK;
+    const float* qt = static_cast<const float*>(sc.qt.p);
+    int j = 0;
+    for (; j + RK <= nk; j += RK) qk_micro<QV, RK>(qt, k + j * ldk, ldk, hd, s + j * QT);
+    for (; j < nk; ++j) qk_micro<QV, 1>(qt, k + j * ldk, ldk, hd, s + j * QT);
+  }
+
+  // O^T rows c0..c0+R-1 += sum_j v[j][c] P^T[j]: R broadcasts x QV vector loads per key.
+  template <int QV, int R>
+  static void pv_micro(const float* v, int64_t ldv, int nk, const float* p, float* ot) {
+    constexpr int QT = QV * W;
+    V acc[R][QV];
+    for (int r = 0; r < R; ++r)
+      for (int u = 0; u < QV; ++u) acc[r][u] = Ops::load(ot + r * QT + u * W);
+    for (int j = 0; j < nk; ++j) {
+      V pv[QV];
+      for (int u = 0; u < QV; ++u) pv[u] = Ops::load(p + j * QT + u * W);
+      for (int r = 0; r < R; ++r) {
+        const V vb = Ops::set1(v[j * ldv + r]);
+        for (int u = 0; u < QV; ++u) acc[r][u] = Ops::fmadd(vb, pv[u], acc[r][u]);
+      }
+    }
+    for (int r = 0; r < R; ++r)
+      for (int u = 0; u < QV; ++u) Ops::store(ot + r * QT + u * W, acc[r][u]);
+  }
+
+  template <int QV>
+  static void pv(const float* v, int64_t ldv, int nk, int hd, const float* p, FlashScratch&,
+                 float* ot) {
+    constexpr int QT = QV * W, RC = Ops::kRC;
+    int c = 0;
+    for (; c + RC <= hd; c += RC) pv_micro<QV, RC>(v + c, ldv, nk, p, ot + c * QT);
+    // hd is a multiple of 16: the tail is hd % RC dims, handled 2 or 1 at a time.
+    for (; c + 2 <= hd; c += 2) pv_micro<QV, 2>(v + c, ldv, nk, p, ot + c * QT);
+    for (; c < hd; ++c) pv_micro<QV, 1>(v + c, ldv, nk, p, ot + c * QT);
+  }
+};
+
+}  // namespace
+}  // namespace kern
+}  // namespace ffvo
