@@ -289,7 +289,8 @@ ChunkOutput Model::run(const float* frames, int t, int height, int width, const 
                        int64_t l) { (*ro.hook)(n, f, d, r, cols, l); };
       fro.hook = &frame_hook;
     }
-    encode_frame(frames + f * img_size, g, feat + f * g.s * ld, fro);
+    // The residual stream of the decoder lives in the right half of the features.
+    encode_frame(frames + f * img_size, g, feat + f * g.s * ld + c.dec_dim, fro);
   }
   run_decoder(feat, g, ro);
   run_heads(feat, g, &out, ro);
