@@ -1,0 +1,140 @@
+#!/usr/bin/python3
+"""Smoke test of the training code: loader on a generated KITTI-layout sequence, loss properties, and a
+few steps of stage A, stage B and the evaluation. Exit status 1 on any failure.
+
+  /usr/bin/python3 tools/train/check_train.py [--keep DIR]
+
+The generated scene is a textured ground plane seen by a camera driving forward with slow yaw, written
+as image_2/, depth/ (16-bit, 1/256 m), sky/, calib.txt and poses.txt - the layout `ffvo synth` writes.
+"""
+import argparse
+import math
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+import numpy as np  # noqa: E402
+import torch  # noqa: E402
+from PIL import Image  # noqa: E402
+
+import train_common as C  # noqa: E402
+from data import ClipSampler, Sequence  # noqa: E402
+from losses import geodesic, normalise_gt, pose_pair_loss, relative_poses, stage_a_loss  # noqa: E402
+
+FAILED = []
+
+
+def check(name, ok, detail=""):
+    print(f"[{'PASS' if ok else 'FAIL'}] {name} {detail}", flush=True)
+    if not ok:
+        FAILED.append(name)
+
+
+def write_sequence(root, n_frames=20, w0=448, h0=140, seed=0):
+    rng = np.random.default_rng(seed)
+    for sub in ("image_2", "depth", "sky"):
+        os.makedirs(os.path.join(root, sub), exist_ok=True)
+    fx = fy = 0.8 * w0
+    cx, cy = (w0 - 1) / 2, (h0 - 1) / 2
+    with open(os.path.join(root, "calib.txt"), "w") as f:
+        for k in range(4):
+            f.write(f"P{k}: {fx} 0 {cx} 0 0 {fy} {cy} 0 0 0 1 0\n")
+    u, v = np.meshgrid(np.arange(w0), np.arange(h0))
+    ray = np.stack([(u - cx) / fx, (v - cy) / fy, np.ones_like(u, dtype=float)], -1)
+    ground = ray[..., 1] > 0.03
+    depth = np.where(ground, 1.6 / np.maximum(ray[..., 1], 0.03), 0.0)
+    depth = np.where(depth > 200, 0.0, depth)
+    lines = []
+    yaw, pos = 0.0, np.zeros(3)
+    for i in range(n_frames):
+        r = np.array([[math.cos(yaw), 0, math.sin(yaw)], [0, 1, 0], [-math.sin(yaw), 0, math.cos(yaw)]])
+        lines.append(" ".join(f"{x:.9g}" for x in np.hstack([r, pos[:, None]]).ravel()))
+        world = (ray * depth[..., None]) @ r.T + pos
+        check_x, check_z = np.floor(world[..., 0] / 0.7), np.floor(world[..., 2] / 0.7)
+        tex = ((check_x + check_z) % 2)[..., None] * np.array([150, 90, 60]) + 60
+        img = np.where(depth[..., None] > 0, tex, np.array([120, 170, 230]))
+        img = np.clip(img + rng.normal(0, 6, img.shape), 0, 255).astype(np.uint8)
+        stem = f"{i:06d}.png"
+        Image.fromarray(img).save(os.path.join(root, "image_2", stem))
+        Image.fromarray(np.round(depth * 256).astype(np.uint16)).save(os.path.join(root, "depth", stem))
+        Image.fromarray(((depth == 0) * 255).astype(np.uint8)).save(os.path.join(root, "sky", stem))
+        yaw += 0.02
+        pos = pos + r @ np.array([0.0, 0.0, 0.8])
+    with open(os.path.join(root, "poses.txt"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+
+
+def check_loader(data_root):
+    seq = Sequence(os.path.join(data_root, "seq00"), C.HEIGHT, C.WIDTH)
+    check("loader shapes", seq.images.shape == (20, C.HEIGHT, C.WIDTH, 3) and seq.points.shape[-1] == 3,
+          str(seq.images.shape))
+    # Ground points must lie on the plane y = 1.6 in every camera frame (camera height, yaw only).
+    ys = seq.points[..., 1][seq.valid]
+    check("loader: GT points on the ground plane", float(np.abs(ys - 1.6).max()) < 0.01,
+          f"max |y - 1.6| {float(np.abs(ys - 1.6).max()):.4f}")
+    check("loader: sky mask is the complement of valid depth", bool((seq.sky == ~seq.valid).all()))
+    batch = ClipSampler([seq], 8, 2, seed=0).sample(2)
+    pts, poses = normalise_gt(batch)
+    world = torch.einsum("btij,bthwj->bthwi", poses[..., :3, :3], pts) + poses[:, :, None, None, :3, 3]
+    mean = float((world.norm(dim=-1) * batch["valid"]).sum() / batch["valid"].sum())
+    check("normalise_gt: unit mean point distance", abs(mean - 1) < 1e-4, f"{mean:.6f}")
+    return batch
+
+
+def check_losses(batch):
+    _, gt = normalise_gt(batch)
+    rel = relative_poses(gt)
+    mask = torch.ones(rel.shape[:3])
+    loss, _ = pose_pair_loss(rel, rel, mask)
+    check("pose loss is 0 for pred == GT", float(loss) < 1e-4, f"{float(loss):.2e}")
+    r = torch.eye(3).repeat(4, 1, 1).requires_grad_(True)
+    g = geodesic(r, torch.eye(3).repeat(4, 1, 1))
+    g.sum().backward()
+    check("geodesic finite gradient at 0", bool(torch.isfinite(r.grad).all()), f"{float(g.abs().max()):.1e}")
+    ang = torch.tensor(2.5)
+    rz = torch.tensor([[torch.cos(ang), -torch.sin(ang), 0], [torch.sin(ang), torch.cos(ang), 0], [0, 0, 1]])
+    check("geodesic angle", abs(float(geodesic(torch.eye(3)[None], rz[None])) - 2.5) < 1e-5)
+    # Stage-A loss: perfect points at a different scale -> zero point loss (scale alignment).
+    pts, _ = normalise_gt(batch)
+    out = {"local_points": pts * 3.0, "conf": torch.zeros(pts.shape[:-1] + (1,)),
+           "camera_poses": batch["poses"]}
+    _, st = stage_a_loss(out, batch)
+    check("stage-A point loss scale invariant", st["pts"] < 1e-5 and st["inlier"] > 0.99, f"{st['pts']:.2e}")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--keep", help="keep the generated data and checkpoints in this folder")
+    a = ap.parse_args()
+    torch.set_num_threads(1)
+    work = a.keep or tempfile.mkdtemp(prefix="ffvo_train_check_")
+    data = os.path.join(work, "data")
+    for i in range(2):
+        write_sequence(os.path.join(data, f"seq{i:02d}"), seed=i)
+    batch = check_loader(data)
+    check_losses(batch)
+    here = os.path.dirname(os.path.abspath(__file__))
+    ck = os.path.join(work, "ckpt")
+    steps = [sys.executable, os.path.join(here, "run_training.py"), "--data", data, "--val-data", data,
+             "--ckpt-dir", ck, "--steps-a", "3", "--steps-b", "2", "--threads", "1",
+             "--export", os.path.join(work, "ffvo_small.safetensors")]
+    r = subprocess.run(steps + [], capture_output=True, text=True)
+    check("run_training (3 steps A, 2 steps B, eval)", r.returncode == 0, r.stderr[-2000:])
+    r2 = subprocess.run([sys.executable, os.path.join(here, "train_stage_a.py"), "--data", data, "--ckpt-dir", ck,
+                         "--steps", "5", "--threads", "1", "--resume", "--log-every", "1"],
+                        capture_output=True, text=True)
+    check("stage A resumes from its checkpoint", r2.returncode == 0 and "resumed" in r2.stdout
+          and "step=4" in r2.stdout and "step=3 " not in r2.stdout, r2.stdout[-500:] + r2.stderr[-1000:])
+    check("exported checkpoint exists", os.path.isfile(os.path.join(work, "ffvo_small.safetensors")))
+    if not a.keep:
+        shutil.rmtree(work)
+    print(f"{'FAILED: ' + ', '.join(FAILED) if FAILED else 'all training checks passed'}")
+    sys.exit(1 if FAILED else 0)
+
+
+if __name__ == "__main__":
+    main()

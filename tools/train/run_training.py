@@ -1,0 +1,55 @@
+#!/usr/bin/python3
+"""Run the whole training: stage A, then stage B, then the evaluation; resumable by re-running it.
+
+  nohup /usr/bin/python3 tools/train/run_training.py --data out/synth_train \
+      --ckpt-dir models/train_ckpt > models/train_ckpt/run.log 2>&1 &
+
+Every stage is started with --resume, so after an interruption the same command continues from the last
+saved state (stage_a_last.pt / stage_b_last.pt). The final combined checkpoint is copied to
+--export (default models/ffvo_small.safetensors).
+"""
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+PY = sys.executable
+
+
+def run(args):
+    print("+", " ".join(args), flush=True)
+    subprocess.run(args, check=True)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--data", help="training sequences")
+    ap.add_argument("--random", action="store_true", help="smoke run on random clips")
+    ap.add_argument("--val-data", help="held-out sequences for eval_pose.py (default: skip the evaluation)")
+    ap.add_argument("--ckpt-dir", required=True)
+    ap.add_argument("--steps-a", type=int, default=5000)
+    ap.add_argument("--steps-b", type=int, default=2000)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--export", default=os.path.join(HERE, "..", "..", "models", "ffvo_small.safetensors"))
+    a = ap.parse_args()
+    src = ["--random"] if a.random else ["--data", a.data]
+    common = ["--ckpt-dir", a.ckpt_dir, "--threads", str(a.threads), "--resume"] + src
+    run([PY, os.path.join(HERE, "train_stage_a.py"), "--steps", str(a.steps_a)] + common)
+    backbone = os.path.join(a.ckpt_dir, "pi3_small.safetensors")
+    run([PY, os.path.join(HERE, "train_stage_b.py"), "--backbone", backbone, "--steps", str(a.steps_b)] + common)
+    final = os.path.join(a.ckpt_dir, "ffvo_small.safetensors")
+    if a.export:
+        os.makedirs(os.path.dirname(os.path.abspath(a.export)), exist_ok=True)
+        tmp = a.export + ".tmp.copy"
+        shutil.copyfile(final, tmp)
+        os.replace(tmp, a.export)
+        print(f"exported {a.export}", flush=True)
+    if a.val_data:
+        run([PY, os.path.join(HERE, "eval_pose.py"), "--model", final, "--data", a.val_data,
+             "--threads", str(a.threads), "--out", os.path.join(a.ckpt_dir, "eval.json")])
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,93 @@
+"""Shared pieces of the two training stages: model sizes, from-scratch init, schedule, resumable state."""
+import json
+import math
+import os
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "reference"))
+
+import torch  # noqa: E402
+
+from ffvo_ref import PoseDecoderConfig  # noqa: E402
+from pi3_ref import Pi3Config  # noqa: E402
+
+# Sizes chosen for 2 CPU cores (docs/training.md): 224x70 input = 16x5 patches (w >= 7 for the 2x7
+# camera grid), width 128 everywhere, 4 encoder + 4 decoder blocks, 1-block head decoders.
+HEIGHT, WIDTH = 70, 224
+TRAIN_PI3 = dict(pos_grid=16, enc_dim=128, enc_depth=4, enc_heads=4, enc_mlp_dim=512,
+                 dec_dim=128, dec_depth=4, dec_heads=4, dec_mlp_dim=512,
+                 head_dim=128, head_depth=1, head_heads=4, head_mlp_dim=512, cam_dim=128)
+TRAIN_PD = dict(pd_in_dim=256, pd_dim=128, pd_heads=4, pd_mlp_dim=256, pd_window=3,
+                pd_cam_grid_h=2, pd_cam_grid_w=7, pd_head_width=128)
+
+
+def pi3_config():
+    return Pi3Config(**TRAIN_PI3).validate()
+
+
+def pd_config():
+    return PoseDecoderConfig(**TRAIN_PD).validate()
+
+
+def init_for_training(module, prefix=""):
+    """From-scratch init: linears trunc-normal 0.02, LayerNorm (1, 0), LayerScale 0.1, tokens 0.02,
+    cam_embed 0 (spec/ffvo.md), rotation heads biased to the identity, translation heads at 0."""
+    with torch.no_grad():
+        for name, p in module.named_parameters():
+            full = prefix + name
+            if full.endswith(".gamma"):
+                p.fill_(0.1)
+            elif full.endswith("cam_embed"):
+                p.zero_()
+            elif full.endswith(("cls_token", "register_tokens", "register_token", "pos_embed")):
+                torch.nn.init.trunc_normal_(p, std=0.02)
+            elif "patch_embed" in full:
+                continue  # PyTorch's conv default
+            elif p.dim() == 1 and ("norm" in full) and full.endswith("weight"):
+                p.fill_(1.0)
+            elif p.dim() == 1:
+                p.zero_()
+            else:
+                torch.nn.init.trunc_normal_(p, std=0.02)
+            if full.endswith("fc_t.weight"):
+                p.zero_()
+            if full.endswith("fc_rot.bias"):
+                eye = [1, 0, 0, 0, 1, 0, 0, 0, 1] if p.numel() == 9 else [1, 0, 0, 0, 1, 0]
+                p.copy_(torch.tensor(eye, dtype=p.dtype))
+            if full.endswith("aux_head.bias"):   # every offset starts at the identity relative pose
+                p.copy_(torch.tensor([0, 0, 0, 1, 0, 0, 0, 1, 0], dtype=p.dtype).repeat(p.numel() // 9))
+    return module
+
+
+def lr_at(step, base_lr, warmup, total):
+    if step < warmup:
+        return base_lr * (step + 1) / warmup
+    prog = min(1.0, (step - warmup) / max(1, total - warmup))
+    return base_lr * (0.1 + 0.9 * 0.5 * (1 + math.cos(math.pi * prog)))
+
+
+def save_state(path, **state):
+    tmp = f"{path}.tmp.{os.getpid()}"
+    torch.save(state, tmp)
+    os.replace(tmp, path)
+
+
+def load_state(path):
+    return torch.load(path, map_location="cpu")
+
+
+class Logger:
+    """Appends one JSON line per log step (and echoes a short line)."""
+
+    def __init__(self, path):
+        self.path = path
+        self.t0 = time.time()
+
+    def log(self, step, stats):
+        rec = {"step": step, "time_s": round(time.time() - self.t0, 1), **stats}
+        with open(self.path, "a") as f:
+            f.write(json.dumps(rec) + "\n")
+        print(" ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in rec.items()),
+              flush=True)

@@ -1,0 +1,121 @@
+#!/usr/bin/python3
+"""Stage A: train the small pi3-shaped backbone (local points, confidence, pi3's camera head).
+
+  /usr/bin/python3 tools/train/train_stage_a.py --data out/synth_train --ckpt-dir models/train_ckpt \
+      --steps 5000 [--resume]
+  /usr/bin/python3 tools/train/train_stage_a.py --random --steps 20 --ckpt-dir /tmp/smoke   # smoke run
+
+Saves <ckpt-dir>/stage_a_last.pt (model + optimiser + sampler state) every --save-every steps and every
+--save-minutes; --resume continues from it. At the end writes <ckpt-dir>/pi3_small.safetensors.
+"""
+import argparse
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+import torch  # noqa: E402
+
+import train_common as C  # noqa: E402
+from checkpoint import save_model  # noqa: E402
+from data import ClipSampler, RandomClips, Sequence, find_sequences  # noqa: E402
+from losses import stage_a_loss  # noqa: E402
+from pi3_ref import Pi3  # noqa: E402
+
+
+def make_sampler(a, t_len, seed):
+    if a.random:
+        return RandomClips(t_len, C.HEIGHT, C.WIDTH, seed)
+    paths = [p for p in find_sequences(a.data) if os.path.basename(p) not in (a.holdout or [])]
+    cache = os.path.join(a.ckpt_dir, "data_cache")
+    seqs = []
+    for p in paths:
+        t0 = time.time()
+        seqs.append(Sequence(p, C.HEIGHT, C.WIDTH, cache))
+        print(f"loaded {p}: {len(seqs[-1])} frames ({time.time() - t0:.1f} s)", flush=True)
+    return ClipSampler(seqs, t_len, a.max_stride, seed, reverse_prob=0.2)
+
+
+def parse(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--data", help="folder of synthetic sequences (KITTI layout)")
+    ap.add_argument("--random", action="store_true", help="random clips (smoke run, no data needed)")
+    ap.add_argument("--holdout", nargs="*", help="sequence folder names not trained on")
+    ap.add_argument("--ckpt-dir", required=True)
+    ap.add_argument("--steps", type=int, default=5000)
+    ap.add_argument("--frames", type=int, default=8)
+    ap.add_argument("--batch", type=int, default=1)
+    ap.add_argument("--max-stride", type=int, default=2)
+    ap.add_argument("--lr", type=float, default=5e-4)
+    ap.add_argument("--warmup", type=int, default=300)
+    ap.add_argument("--save-every", type=int, default=250)
+    ap.add_argument("--save-minutes", type=float, default=5.0)
+    ap.add_argument("--log-every", type=int, default=10)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--resume", action="store_true")
+    a = ap.parse_args(argv)
+    if not a.random and not a.data:
+        ap.error("give --data DIR or --random")
+    return a
+
+
+def main(argv=None):
+    a = parse(argv)
+    torch.set_num_threads(a.threads)
+    torch.manual_seed(a.seed)
+    os.makedirs(a.ckpt_dir, exist_ok=True)
+    state_path = os.path.join(a.ckpt_dir, "stage_a_last.pt")
+    cfg = C.pi3_config()
+    model = C.init_for_training(Pi3(cfg))
+    opt = torch.optim.AdamW(model.parameters(), lr=a.lr, weight_decay=0.05, betas=(0.9, 0.95))
+    sampler = make_sampler(a, a.frames, a.seed)
+    step = 0
+    if a.resume and os.path.isfile(state_path):
+        st = C.load_state(state_path)
+        model.load_state_dict(st["model"])
+        opt.load_state_dict(st["opt"])
+        step = st["step"]
+        if st.get("sampler_rng") is not None and hasattr(sampler, "rng"):
+            sampler.rng.bit_generator.state = st["sampler_rng"]
+        torch.set_rng_state(st["torch_rng"])
+        print(f"resumed {state_path} at step {step}", flush=True)
+    log = C.Logger(os.path.join(a.ckpt_dir, "stage_a_log.jsonl"))
+    n_params = sum(p.numel() for p in model.parameters())
+    print(f"stage A: {n_params:,} parameters, {C.WIDTH}x{C.HEIGHT}, T={a.frames}, steps {step}..{a.steps}",
+          flush=True)
+
+    def save():
+        C.save_state(state_path, model=model.state_dict(), opt=opt.state_dict(), step=step,
+                     sampler_rng=sampler.rng.bit_generator.state if hasattr(sampler, "rng") else None,
+                     torch_rng=torch.get_rng_state(), config=cfg.to_dict())
+
+    last_save = time.time()
+    model.train()
+    while step < a.steps:
+        for g in opt.param_groups:
+            g["lr"] = C.lr_at(step, a.lr, a.warmup, a.steps)
+        batch = sampler.sample(a.batch)
+        out = model(batch["imgs"])
+        loss, stats = stage_a_loss(out, batch)
+        if not torch.isfinite(loss):
+            raise RuntimeError(f"stage A: non-finite loss at step {step}: {stats}")
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        gn = torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
+        opt.step()
+        step += 1
+        if step % a.log_every == 0 or step == a.steps:
+            log.log(step, {**stats, "grad_norm": float(gn), "lr": opt.param_groups[0]["lr"]})
+        if step % a.save_every == 0 or time.time() - last_save > 60 * a.save_minutes:
+            save()
+            last_save = time.time()
+    save()
+    out_path = os.path.join(a.ckpt_dir, "pi3_small.safetensors")
+    save_model(model, out_path, extra_meta={"training": f"stage A, {step} steps"})
+    print(f"wrote {out_path}", flush=True)
+
+
+if __name__ == "__main__":
+    main()

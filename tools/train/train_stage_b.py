@@ -1,0 +1,120 @@
+#!/usr/bin/python3
+"""Stage B: train the FFVO pose decoder from scratch on the frozen stage-A backbone (L_rel + L_aux).
+
+  /usr/bin/python3 tools/train/train_stage_b.py --backbone models/train_ckpt/pi3_small.safetensors \
+      --data out/synth_train --ckpt-dir models/train_ckpt --steps 3000 [--resume]
+
+Only pose_decoder.* trains (spec/ffvo.md 3). Saves <ckpt-dir>/stage_b_last.pt periodically; at the end
+writes <ckpt-dir>/ffvo_small.safetensors (backbone + its pi3 camera branch + pose_decoder, one file).
+"""
+import argparse
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+import torch  # noqa: E402
+
+import train_common as C  # noqa: E402
+from checkpoint import load_model, save_model  # noqa: E402
+from ffvo_ref import FFVO, aux_to_poses  # noqa: E402
+from losses import stage_b_loss  # noqa: E402
+from train_stage_a import make_sampler  # noqa: E402
+
+
+def parse(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--backbone", required=True, help="stage-A pi3 safetensors")
+    ap.add_argument("--data")
+    ap.add_argument("--random", action="store_true")
+    ap.add_argument("--holdout", nargs="*")
+    ap.add_argument("--ckpt-dir", required=True)
+    ap.add_argument("--steps", type=int, default=3000)
+    ap.add_argument("--frames", type=int, default=12)
+    ap.add_argument("--batch", type=int, default=1)
+    ap.add_argument("--max-stride", type=int, default=2)
+    ap.add_argument("--lr", type=float, default=5e-4)
+    ap.add_argument("--warmup", type=int, default=200)
+    ap.add_argument("--save-every", type=int, default=250)
+    ap.add_argument("--save-minutes", type=float, default=5.0)
+    ap.add_argument("--log-every", type=int, default=10)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--resume", action="store_true")
+    a = ap.parse_args(argv)
+    if not a.random and not a.data:
+        ap.error("give --data DIR or --random")
+    return a
+
+
+def main(argv=None):
+    a = parse(argv)
+    torch.set_num_threads(a.threads)
+    torch.manual_seed(a.seed)
+    os.makedirs(a.ckpt_dir, exist_ok=True)
+    state_path = os.path.join(a.ckpt_dir, "stage_b_last.pt")
+    backbone = load_model(a.backbone)
+    pdc = C.pd_config()
+    model = FFVO(backbone.cfg, pdc)
+    missing, unexpected = model.load_state_dict(backbone.state_dict(), strict=False)
+    if unexpected or any(not k.startswith("pose_decoder.") for k in missing):
+        raise RuntimeError(f"{a.backbone}: backbone does not fit: {unexpected[:3]} {missing[:3]}")
+    C.init_for_training(model.pose_decoder, "pose_decoder.")
+    for name, p in model.named_parameters():
+        p.requires_grad_(name.startswith("pose_decoder."))
+    params = list(model.pose_decoder.parameters())
+    opt = torch.optim.AdamW(params, lr=a.lr, weight_decay=0.05, betas=(0.9, 0.95))
+    sampler = make_sampler(a, a.frames, a.seed)
+    step = 0
+    if a.resume and os.path.isfile(state_path):
+        st = C.load_state(state_path)
+        model.pose_decoder.load_state_dict(st["pose_decoder"])
+        opt.load_state_dict(st["opt"])
+        step = st["step"]
+        if st.get("sampler_rng") is not None and hasattr(sampler, "rng"):
+            sampler.rng.bit_generator.state = st["sampler_rng"]
+        torch.set_rng_state(st["torch_rng"])
+        print(f"resumed {state_path} at step {step}", flush=True)
+    log = C.Logger(os.path.join(a.ckpt_dir, "stage_b_log.jsonl"))
+    print(f"stage B: {sum(p.numel() for p in params):,} trainable parameters, T={a.frames}, "
+          f"w={pdc.pd_window}, steps {step}..{a.steps}", flush=True)
+
+    def save():
+        C.save_state(state_path, pose_decoder=model.pose_decoder.state_dict(), opt=opt.state_dict(), step=step,
+                     sampler_rng=sampler.rng.bit_generator.state if hasattr(sampler, "rng") else None,
+                     torch_rng=torch.get_rng_state(), config=pdc.to_dict())
+
+    last_save = time.time()
+    model.eval()                 # frozen backbone (no dropout anywhere; eval only documents intent)
+    model.pose_decoder.train()
+    while step < a.steps:
+        for g in opt.param_groups:
+            g["lr"] = C.lr_at(step, a.lr, a.warmup, a.steps)
+        batch = sampler.sample(a.batch)
+        b, t = batch["imgs"].shape[:2]
+        with torch.no_grad():
+            feat, h, w = model.backbone(batch["imgs"])
+        out = model.pose_decoder(feat, b, t, h, w)
+        aux = aux_to_poses(out["aux"], pdc.pd_window)
+        loss, stats = stage_b_loss(out["poses"], aux, batch, pdc.pd_window)
+        if not torch.isfinite(loss):
+            raise RuntimeError(f"stage B: non-finite loss at step {step}: {stats}")
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        gn = torch.nn.utils.clip_grad_norm_(params, 1.0)
+        opt.step()
+        step += 1
+        if step % a.log_every == 0 or step == a.steps:
+            log.log(step, {**stats, "grad_norm": float(gn), "lr": opt.param_groups[0]["lr"]})
+        if step % a.save_every == 0 or time.time() - last_save > 60 * a.save_minutes:
+            save()
+            last_save = time.time()
+    save()
+    out_path = os.path.join(a.ckpt_dir, "ffvo_small.safetensors")
+    save_model(model, out_path, extra_meta={"training": f"stage B, {step} steps on {a.backbone}"})
+    print(f"wrote {out_path}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
