@@ -190,6 +190,33 @@ def check_safetensors():
     check("safetensors round trip (F32/F16/BF16)", ok, "exact")
 
 
+def check_checkpoint_and_golden():
+    """Random checkpoint file == in-memory init (config round trip); committed goldens are reproducible."""
+    import subprocess
+    from checkpoint import load_model
+    here = os.path.dirname(os.path.abspath(__file__))
+    with tempfile.TemporaryDirectory() as d:
+        p = os.path.join(d, "c.safetensors")
+        subprocess.run([sys.executable, os.path.join(here, "make_random_checkpoint.py"), "--config", "tiny",
+                        "--set", "enc_depth=3", "--combined", "--seed", "9", "--out", p], check=True,
+                       capture_output=True)
+        m = load_model(p)
+        cfg = Pi3Config.tiny()
+        cfg.enc_depth = 3
+        ref = init_module(FFVO(cfg, PoseDecoderConfig.tiny(2 * cfg.dec_dim)), 9)
+        same = all(torch.equal(v, ref.state_dict()[k]) for k, v in m.state_dict().items())
+        check("random checkpoint file == in-memory random init (config from metadata)",
+              same and len(m.encoder.blocks) == 3, f"{len(m.state_dict())} tensors")
+        subprocess.run([sys.executable, os.path.join(here, "make_golden.py"), "--out", d], check=True,
+                       capture_output=True)
+        golden = os.path.join(here, "..", "..", "tests", "data", "golden")
+        names = sorted(f for f in os.listdir(d) if f.startswith("tiny_"))
+        same = [open(os.path.join(d, f), "rb").read() == open(os.path.join(golden, f), "rb").read()
+                for f in names]
+        check("committed goldens are reproduced byte for byte", all(same) and len(names) == 4,
+              ", ".join(f"{f}: {'same' if s else 'DIFFERENT'}" for f, s in zip(names, same)))
+
+
 def check_full_forward():
     torch.manual_seed(0)
     m = init_module(Pi3(Pi3Config.full()), 0).eval()
@@ -219,6 +246,7 @@ def main():
     check_blocked_attention()
     check_regions()
     check_safetensors()
+    check_checkpoint_and_golden()
     if a.full_forward:
         check_full_forward()
     failed = [r for r in RESULTS if not r[1]]

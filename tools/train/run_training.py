@@ -18,9 +18,17 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 PY = sys.executable
 
 
+EXIT_TIME_LIMIT = 3  # as train_common.EXIT_TIME_LIMIT
+
+
 def run(args):
     print("+", " ".join(args), flush=True)
-    subprocess.run(args, check=True)
+    r = subprocess.run(args)
+    if r.returncode == EXIT_TIME_LIMIT:
+        print("stage stopped by its time limit; re-run this command to continue", flush=True)
+        sys.exit(EXIT_TIME_LIMIT)
+    if r.returncode:
+        sys.exit(f"{args[1]} failed with exit status {r.returncode}")
 
 
 def main():
@@ -32,13 +40,17 @@ def main():
     ap.add_argument("--steps-a", type=int, default=5000)
     ap.add_argument("--steps-b", type=int, default=2000)
     ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--max-minutes-a", type=float, default=0, help="time limit of stage A (0 = none)")
+    ap.add_argument("--max-minutes-b", type=float, default=0, help="time limit of stage B (0 = none)")
     ap.add_argument("--export", default=os.path.join(HERE, "..", "..", "models", "ffvo_small.safetensors"))
     a = ap.parse_args()
     src = ["--random"] if a.random else ["--data", a.data]
     common = ["--ckpt-dir", a.ckpt_dir, "--threads", str(a.threads), "--resume"] + src
-    run([PY, os.path.join(HERE, "train_stage_a.py"), "--steps", str(a.steps_a)] + common)
+    run([PY, os.path.join(HERE, "train_stage_a.py"), "--steps", str(a.steps_a),
+         "--max-minutes", str(a.max_minutes_a)] + common)
     backbone = os.path.join(a.ckpt_dir, "pi3_small.safetensors")
-    run([PY, os.path.join(HERE, "train_stage_b.py"), "--backbone", backbone, "--steps", str(a.steps_b)] + common)
+    run([PY, os.path.join(HERE, "train_stage_b.py"), "--backbone", backbone, "--steps", str(a.steps_b),
+         "--max-minutes", str(a.max_minutes_b)] + common)
     final = os.path.join(a.ckpt_dir, "ffvo_small.safetensors")
     if a.export:
         os.makedirs(os.path.dirname(os.path.abspath(a.export)), exist_ok=True)

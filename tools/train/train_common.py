@@ -16,6 +16,8 @@ from pi3_ref import Pi3Config  # noqa: E402
 # Sizes chosen for 2 CPU cores (docs/training.md): 224x70 input = 16x5 patches (w >= 7 for the 2x7
 # camera grid), width 128 everywhere, 4 encoder + 4 decoder blocks, 1-block head decoders.
 HEIGHT, WIDTH = 70, 224
+# Exit status of a stage stopped by --max-minutes (its state is saved; re-run with --resume).
+EXIT_TIME_LIMIT = 3
 TRAIN_PI3 = dict(pos_grid=16, enc_dim=128, enc_depth=4, enc_heads=4, enc_mlp_dim=512,
                  dec_dim=128, dec_depth=4, dec_heads=4, dec_mlp_dim=512,
                  head_dim=128, head_depth=1, head_heads=4, head_mlp_dim=512, cam_dim=128)

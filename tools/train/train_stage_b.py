@@ -17,6 +17,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import torch  # noqa: E402
 
 import train_common as C  # noqa: E402
+from train_common import EXIT_TIME_LIMIT  # noqa: E402
 from checkpoint import load_model, save_model  # noqa: E402
 from ffvo_ref import FFVO, aux_to_poses  # noqa: E402
 from losses import stage_b_loss  # noqa: E402
@@ -42,6 +43,8 @@ def parse(argv=None):
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--resume", action="store_true")
+    ap.add_argument("--max-minutes", type=float, default=0,
+                    help="stop (save + export) after this many minutes even before --steps; 0 = no limit")
     a = ap.parse_args(argv)
     if not a.random and not a.data:
         ap.error("give --data DIR or --random")
@@ -85,10 +88,15 @@ def main(argv=None):
                      sampler_rng=sampler.rng.bit_generator.state if hasattr(sampler, "rng") else None,
                      torch_rng=torch.get_rng_state(), config=pdc.to_dict())
 
-    last_save = time.time()
+    last_save = t_start = time.time()
+    stopped_early = False
     model.eval()                 # frozen backbone (no dropout anywhere; eval only documents intent)
     model.pose_decoder.train()
     while step < a.steps:
+        if a.max_minutes and time.time() - t_start > 60 * a.max_minutes:
+            print(f"time limit of {a.max_minutes} min reached at step {step}; resume to continue", flush=True)
+            stopped_early = True
+            break
         for g in opt.param_groups:
             g["lr"] = C.lr_at(step, a.lr, a.warmup, a.steps)
         batch = sampler.sample(a.batch)
@@ -114,6 +122,8 @@ def main(argv=None):
     out_path = os.path.join(a.ckpt_dir, "ffvo_small.safetensors")
     save_model(model, out_path, extra_meta={"training": f"stage B, {step} steps on {a.backbone}"})
     print(f"wrote {out_path}", flush=True)
+    if stopped_early:
+        sys.exit(EXIT_TIME_LIMIT)
 
 
 if __name__ == "__main__":
