@@ -250,6 +250,10 @@ void Blob::parse(const BlobOpenOptions& opts) {
     uint64_t end;
     if (__builtin_add_overflow(t.offset, t.size, &end))
       throw fail(tn + ": data offset " + num(t.offset) + " + size " + num(t.size) + " overflows");
+    uint64_t need_align = t.size >= kBlobLargeTensorBytes ? kBlobLargeAlignment : h.alignment;
+    if (need_align < h.alignment) need_align = h.alignment;
+    if (t.offset % need_align != 0)
+      throw fail(tn + " data offset " + num(t.offset) + " is not aligned to " + num(need_align));
     if (end > fsize)
       throw fail("truncated: " + tn + " data ends at " + num(end) + " but the file has " +
                  num(fsize) + " bytes");
@@ -257,10 +261,6 @@ void Blob::parse(const BlobOpenOptions& opts) {
       throw fail(tn + " data [" + num(t.offset) + ", " + num(end) +
                  ") lies outside the data section [" + num(h.data_offset) + ", " +
                  num(h.data_offset + h.data_size) + ")");
-    uint64_t need_align = t.size >= kBlobLargeTensorBytes ? kBlobLargeAlignment : h.alignment;
-    if (need_align < h.alignment) need_align = h.alignment;
-    if (t.offset % need_align != 0)
-      throw fail(tn + " data offset " + num(t.offset) + " is not aligned to " + num(need_align));
     if (t.row_major()) {
       uint64_t bytes = 0;
       if (__builtin_mul_overflow(numel, uint64_t(dtype_size(t.dtype)), &bytes))

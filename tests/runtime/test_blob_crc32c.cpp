@@ -25,9 +25,13 @@ TEST(Crc32c, CheckValue) {
 }
 
 TEST(Crc32c, PathFollowsIsaCap) {
-  if (active_isa() == Isa::Generic) EXPECT_STREQ(crc32c_impl_name(), "table");
+  if (active_isa() == Isa::Generic) {
+    EXPECT_STREQ(crc32c_impl_name(), "table");
+  }
 #if defined(__x86_64__)
-  if (active_isa() >= Isa::Avx2) EXPECT_STREQ(crc32c_impl_name(), "sse4.2");
+  if (active_isa() >= Isa::Avx2) {
+    EXPECT_STREQ(crc32c_impl_name(), "sse4.2");
+  }
 #endif
 }
 

@@ -22,6 +22,15 @@
 namespace ffvo::quant {
 
 struct BlobTensorSpec {
+  BlobTensorSpec() = default;
+  // So that {name, dtype, shape} and longer brace lists work without missing-initializer noise.
+  BlobTensorSpec(std::string name_, DType dtype_, std::vector<int64_t> shape_,
+                 std::string layout_ = "ROWMAJOR", std::string scale_tensor_ = "",
+                 std::string zero_point_tensor_ = "", uint32_t group_size_ = 0)
+      : name(std::move(name_)), dtype(dtype_), shape(std::move(shape_)),
+        layout(std::move(layout_)), scale_tensor(std::move(scale_tensor_)),
+        zero_point_tensor(std::move(zero_point_tensor_)), group_size(group_size_) {}
+
   std::string name;
   DType dtype = DType::F32;
   std::vector<int64_t> shape;            // 0..4 dims
