@@ -89,7 +89,7 @@ struct Bf16Kernels : Avx512Ops {
     constexpr int QT = QV * W;
     __m512 acc[R][QV];
     for (int r = 0; r < R; ++r)
-      for (int u = 0; u < QV; ++u) acc[r][u] = _mm512_loadu_ps(ot + r * QT + u * W);
+      for (int u = 0; u < QV; ++u) acc[r][u] = _mm512_setzero_ps();  // block sum, see driver
     for (int j = 0; j < nk2; ++j) {
       __m512i pv[QV];
       for (int u = 0; u < QV; ++u) pv[u] = _mm512_loadu_si512(pb + j * QT + u * W);
@@ -99,7 +99,10 @@ struct Bf16Kernels : Avx512Ops {
       }
     }
     for (int r = 0; r < R; ++r)
-      for (int u = 0; u < QV; ++u) _mm512_storeu_ps(ot + r * QT + u * W, acc[r][u]);
+      for (int u = 0; u < QV; ++u) {
+        float* d = ot + r * QT + u * W;
+        _mm512_storeu_ps(d, _mm512_add_ps(_mm512_loadu_ps(d), acc[r][u]));
+      }
   }
 
   template <int QV>

@@ -244,9 +244,11 @@ struct F32Kernels : Ops {
   template <int QV, int R>
   static void pv_micro(const float* v, int64_t ldv, int nk, const float* p, float* ot) {
     constexpr int QT = QV * W;
+    // The block's sum starts from zero and is added to O^T once: over 40k keys the running
+    // output then takes n_kv / block roundings instead of n_kv (error 8e-6 -> ~1e-6).
     V acc[R][QV];
     for (int r = 0; r < R; ++r)
-      for (int u = 0; u < QV; ++u) acc[r][u] = Ops::load(ot + r * QT + u * W);
+      for (int u = 0; u < QV; ++u) acc[r][u] = Ops::zero();
     for (int j = 0; j < nk; ++j) {
       V pv[QV];
       for (int u = 0; u < QV; ++u) pv[u] = Ops::load(p + j * QT + u * W);
@@ -256,7 +258,8 @@ struct F32Kernels : Ops {
       }
     }
     for (int r = 0; r < R; ++r)
-      for (int u = 0; u < QV; ++u) Ops::store(ot + r * QT + u * W, acc[r][u]);
+      for (int u = 0; u < QV; ++u)
+        Ops::store(ot + r * QT + u * W, Ops::add(Ops::load(ot + r * QT + u * W), acc[r][u]));
   }
 
   template <int QV>
