@@ -14,12 +14,12 @@ namespace gemm_detail {
 namespace {
 
 template <int MR>
-void tile(const uint16_t* a, int64_t lda, const uint8_t* wp, int64_t pairs, float* y) {
+void tile(const uint16_t* a, int64_t lda, const uint8_t* wp, int64_t pairs, float* y, bool first) {
   __m512 acc[MR][4];
 #pragma GCC unroll 6
   for (int r = 0; r < MR; ++r)
 #pragma GCC unroll 4
-    for (int j = 0; j < 4; ++j) acc[r][j] = _mm512_setzero_ps();
+    for (int j = 0; j < 4; ++j) acc[r][j] = first ? _mm512_setzero_ps() : _mm512_load_ps(y + r * 64 + 16 * j);
   const __m512i* wv = reinterpret_cast<const __m512i*>(wp);
   for (int64_t q = 0; q < pairs; ++q, wv += 4) {
     const __m512bh b0 = (__m512bh)_mm512_load_si512(wv), b1 = (__m512bh)_mm512_load_si512(wv + 1);
@@ -48,20 +48,22 @@ void panel(const GemmArgs& g, int64_t p, int64_t m0, int64_t m1) {
   const uint16_t* a = static_cast<const uint16_t*>(g.a);
   const int64_t pairs = k_pad2(g.k) / 2;
   const int64_t n0 = p * kPanelN, cols = g.n - n0 < kPanelN ? g.n - n0 : kPanelN;
-  alignas(64) float y[6 * 64];
-  for (int64_t m = m0; m < m1; m += 6) {
-    const int mr = m1 - m < 6 ? int(m1 - m) : 6;
-    const uint16_t* am = a + m * g.lda;
-    switch (mr) {
-      case 6: tile<6>(am, g.lda, wp, pairs, y); break;
-      case 5: tile<5>(am, g.lda, wp, pairs, y); break;
-      case 4: tile<4>(am, g.lda, wp, pairs, y); break;
-      case 3: tile<3>(am, g.lda, wp, pairs, y); break;
-      case 2: tile<2>(am, g.lda, wp, pairs, y); break;
-      default: tile<1>(am, g.lda, wp, pairs, y); break;
-    }
-    epilogue_tile_avx512(g, m, mr, n0, cols, bias, y);
-  }
+  // 128 pairs (256 k) of weights = 32 KiB: the block stays in L1 across row tiles.
+  run_k_blocked<float>(
+      m0, m1, pairs, 128,
+      [&](int64_t m, int mr, int64_t pb, int64_t pc, float* y, bool first) {
+        const uint16_t* am = a + m * g.lda + 2 * pb;
+        const uint8_t* wb = wp + pb * 256;
+        switch (mr) {
+          case 6: tile<6>(am, g.lda, wb, pc, y, first); break;
+          case 5: tile<5>(am, g.lda, wb, pc, y, first); break;
+          case 4: tile<4>(am, g.lda, wb, pc, y, first); break;
+          case 3: tile<3>(am, g.lda, wb, pc, y, first); break;
+          case 2: tile<2>(am, g.lda, wb, pc, y, first); break;
+          default: tile<1>(am, g.lda, wb, pc, y, first); break;
+        }
+      },
+      [&](int64_t m, int mr, float* y) { epilogue_tile_avx512(g, m, mr, n0, cols, bias, y); });
 }
 
 }  // namespace

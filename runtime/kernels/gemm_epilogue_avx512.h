@@ -88,6 +88,29 @@ static inline void epilogue_tile_avx512(const GemmArgs& g, int64_t m0, int rows,
   }
 }
 
+// The K-blocked loop shared by the AVX-512 kernels. K is walked in blocks of kc_block steps
+// (a step is one k, one bf16 pair or one 4-byte int8 group); within a block every 6-row tile
+// of the task passes over the same weight block (sized to stay in L1), and the partial sums
+// wait in acc (exact, so blocking does not change any result bit). tile(m, mr, step0, steps,
+// acc_rows, first) accumulates; finish(m, mr, acc_rows) runs after the last block.
+template <class T, class Tile, class Finish>
+static inline void run_k_blocked(int64_t m0, int64_t m1, int64_t k_steps, int64_t kc_block,
+                                 Tile tile, Finish finish) {
+  alignas(64) T acc[kTaskRowsMax * 64];
+  for (int64_t r0 = m0; r0 < m1; r0 += kTaskRowsMax) {
+    const int64_t r1 = r0 + kTaskRowsMax < m1 ? r0 + kTaskRowsMax : m1;
+    for (int64_t kb = 0; kb < k_steps; kb += kc_block) {
+      const int64_t kc = k_steps - kb < kc_block ? k_steps - kb : kc_block;
+      for (int64_t m = r0; m < r1; m += 6) {
+        const int mr = r1 - m < 6 ? int(r1 - m) : 6;
+        T* am = acc + (m - r0) * 64;
+        tile(m, mr, kb, kc, am, kb == 0);
+        if (kb + kc == k_steps) finish(m, mr, am);
+      }
+    }
+  }
+}
+
 // S8 tile finish: acc holds `rows` rows × 64 raw int32 sums Σ q·w (row stride 64). Applies the
 // zero-point correction (exact int32), then either stores the corrected accumulators (test
 // hook) or dequantizes once per output and runs the float epilogue.

@@ -26,13 +26,15 @@ inline void fma_row_block(__m512 (&acc)[MR][4], const float* a, int64_t lda, int
   }
 }
 
+// Accumulates k steps (from a and wp, both already offset to the K block) into y, which holds
+// the partial sums of earlier K blocks unless `first`.
 template <int MR, int KIND>
-void tile(const float* a, int64_t lda, const uint8_t* wp, int64_t k, float* y) {
+void tile(const float* a, int64_t lda, const uint8_t* wp, int64_t k, float* y, bool first) {
   __m512 acc[MR][4];
 #pragma GCC unroll 6
   for (int r = 0; r < MR; ++r)
 #pragma GCC unroll 4
-    for (int j = 0; j < 4; ++j) acc[r][j] = _mm512_setzero_ps();
+    for (int j = 0; j < 4; ++j) acc[r][j] = first ? _mm512_setzero_ps() : _mm512_load_ps(y + r * 64 + 16 * j);
   if (KIND == kF32) {
     const float* w = reinterpret_cast<const float*>(wp);
     for (int64_t kk = 0; kk < k; ++kk, w += 64) {
@@ -85,6 +87,9 @@ void tile(const float* a, int64_t lda, const uint8_t* wp, int64_t k, float* y) {
     for (int j = 0; j < 4; ++j) _mm512_store_ps(y + r * 64 + 16 * j, acc[r][j]);
 }
 
+// Bytes of one k step of the panel, per weight storage.
+constexpr int64_t step_bytes(int kind) { return kind == kF32 ? 256 : 128; }
+
 template <int KIND>
 void panel(const GemmArgs& g, int64_t p, int64_t m0, int64_t m1) {
   const uint8_t* pan = g.w + size_t(p) * g.panel_bytes;
@@ -92,20 +97,23 @@ void panel(const GemmArgs& g, int64_t p, int64_t m0, int64_t m1) {
   const uint8_t* wp = pan + kFloatWeightOff;
   const float* a = static_cast<const float*>(g.a);
   const int64_t n0 = p * kPanelN, cols = g.n - n0 < kPanelN ? g.n - n0 : kPanelN;
-  alignas(64) float y[6 * 64];
-  for (int64_t m = m0; m < m1; m += 6) {
-    const int mr = m1 - m < 6 ? int(m1 - m) : 6;
-    const float* am = a + m * g.lda;
-    switch (mr) {
-      case 6: tile<6, KIND>(am, g.lda, wp, g.k, y); break;
-      case 5: tile<5, KIND>(am, g.lda, wp, g.k, y); break;
-      case 4: tile<4, KIND>(am, g.lda, wp, g.k, y); break;
-      case 3: tile<3, KIND>(am, g.lda, wp, g.k, y); break;
-      case 2: tile<2, KIND>(am, g.lda, wp, g.k, y); break;
-      default: tile<1, KIND>(am, g.lda, wp, g.k, y); break;
-    }
-    epilogue_tile_avx512(g, m, mr, n0, cols, bias, y);
-  }
+  // A weight block of 32 KiB (128 k of f32, 256 of f16 / bf16) stays in L1 across row tiles.
+  const int64_t kc_block = KIND == kF32 ? 128 : 256;
+  run_k_blocked<float>(
+      m0, m1, g.k, kc_block,
+      [&](int64_t m, int mr, int64_t kb, int64_t kc, float* ym, bool first) {
+        const float* am = a + m * g.lda + kb;
+        const uint8_t* wb = wp + kb * step_bytes(KIND);
+        switch (mr) {
+          case 6: tile<6, KIND>(am, g.lda, wb, kc, ym, first); break;
+          case 5: tile<5, KIND>(am, g.lda, wb, kc, ym, first); break;
+          case 4: tile<4, KIND>(am, g.lda, wb, kc, ym, first); break;
+          case 3: tile<3, KIND>(am, g.lda, wb, kc, ym, first); break;
+          case 2: tile<2, KIND>(am, g.lda, wb, kc, ym, first); break;
+          default: tile<1, KIND>(am, g.lda, wb, kc, ym, first); break;
+        }
+      },
+      [&](int64_t m, int mr, float* ym) { epilogue_tile_avx512(g, m, mr, n0, cols, bias, ym); });
 }
 
 }  // namespace

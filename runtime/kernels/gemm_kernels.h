@@ -21,6 +21,10 @@ constexpr size_t kS8WeightOff = 12 * kPanelN;  // 768 bytes, 64-aligned
 constexpr size_t kFloatBiasOff = 0;
 constexpr size_t kFloatWeightOff = 4 * kPanelN;  // 256 bytes
 
+// Rows one kernel call handles in one pass (its partial-sum buffer); kernels loop over larger
+// ranges in passes of this many rows, and the driver sizes tasks to fit one pass.
+constexpr int64_t kTaskRowsMax = 120;
+
 // What the activations look like for one call.
 enum class AKind : uint8_t {
   F32,   // const float*  [m][lda]

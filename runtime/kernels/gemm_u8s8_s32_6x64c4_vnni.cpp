@@ -14,12 +14,13 @@ namespace gemm_detail {
 namespace {
 
 template <int MR>
-void tile(const uint8_t* a, int64_t lda, const int8_t* w, int64_t groups, int32_t* out) {
+void tile(const uint8_t* a, int64_t lda, const int8_t* w, int64_t groups, int32_t* out, bool first) {
   __m512i acc[MR][4];
 #pragma GCC unroll 6
   for (int r = 0; r < MR; ++r)
 #pragma GCC unroll 4
-    for (int j = 0; j < 4; ++j) acc[r][j] = _mm512_setzero_si512();
+    for (int j = 0; j < 4; ++j)
+      acc[r][j] = first ? _mm512_setzero_si512() : _mm512_load_si512(out + r * 64 + 16 * j);
   const __m512i* wv = reinterpret_cast<const __m512i*>(w);
   for (int64_t q = 0; q < groups; ++q, wv += 4) {
     const __m512i b0 = _mm512_load_si512(wv), b1 = _mm512_load_si512(wv + 1);
@@ -47,20 +48,22 @@ void panel(const GemmArgs& g, int64_t p, int64_t m0, int64_t m1) {
   const uint8_t* a = static_cast<const uint8_t*>(g.a);
   const int64_t groups = k_pad4(g.k) / 4;
   const int64_t n0 = p * kPanelN, cols = g.n - n0 < kPanelN ? g.n - n0 : kPanelN;
-  alignas(64) int32_t acc[6 * 64];
-  for (int64_t m = m0; m < m1; m += 6) {
-    const int mr = m1 - m < 6 ? int(m1 - m) : 6;
-    const uint8_t* am = a + m * g.lda;
-    switch (mr) {
-      case 6: tile<6>(am, g.lda, w, groups, acc); break;
-      case 5: tile<5>(am, g.lda, w, groups, acc); break;
-      case 4: tile<4>(am, g.lda, w, groups, acc); break;
-      case 3: tile<3>(am, g.lda, w, groups, acc); break;
-      case 2: tile<2>(am, g.lda, w, groups, acc); break;
-      default: tile<1>(am, g.lda, w, groups, acc); break;
-    }
-    finish_s8_tile_avx512(g, pan, m, mr, n0, cols, acc);
-  }
+  // 128 groups (512 k) of weights = 32 KiB: the block stays in L1 across row tiles.
+  run_k_blocked<int32_t>(
+      m0, m1, groups, 128,
+      [&](int64_t m, int mr, int64_t qb, int64_t qc, int32_t* acc, bool first) {
+        const uint8_t* am = a + m * g.lda + 4 * qb;
+        const int8_t* wb = w + qb * 256;
+        switch (mr) {
+          case 6: tile<6>(am, g.lda, wb, qc, acc, first); break;
+          case 5: tile<5>(am, g.lda, wb, qc, acc, first); break;
+          case 4: tile<4>(am, g.lda, wb, qc, acc, first); break;
+          case 3: tile<3>(am, g.lda, wb, qc, acc, first); break;
+          case 2: tile<2>(am, g.lda, wb, qc, acc, first); break;
+          default: tile<1>(am, g.lda, wb, qc, acc, first); break;
+        }
+      },
+      [&](int64_t m, int mr, int32_t* acc) { finish_s8_tile_avx512(g, pan, m, mr, n0, cols, acc); });
 }
 
 }  // namespace

@@ -24,20 +24,34 @@ bool verbose() {
   return v;
 }
 
+std::atomic<int> g_bf16_path{int(Bf16Path::Auto)};
+
+bool bf16_dot_wanted() {
+  const Bf16Path p = Bf16Path(g_bf16_path.load(std::memory_order_relaxed));
+  if (p != Bf16Path::Auto) return p == Bf16Path::Dot;
+  static const bool auto_dot = [] {
+    const char* s = std::getenv("FFVO_BF16_DOT");
+    if (s && *s) return *s != '0';
+    return cpu_features().brand.find("Intel") == std::string::npos;
+  }();
+  return auto_dot;
+}
+
 GemmKernel select_kernel(WeightType t) {
   const Isa isa = active_isa();
   GemmKernel k;
   bool found = false;
 #if defined(__x86_64__)
-  if (!found && isa >= Isa::Bf16) found = gemm_kernels_bf16(t, &k);
+  if (!found && isa >= Isa::Bf16 && (t != WeightType::BF16 || bf16_dot_wanted()))
+    found = gemm_kernels_bf16(t, &k);
   if (!found && isa >= Isa::Vnni) found = gemm_kernels_vnni(t, &k);
   if (!found && isa >= Isa::Avx512) found = gemm_kernels_avx512(t, &k);
   if (!found && isa >= Isa::Avx2) found = gemm_kernels_avx2(t, &k);
 #endif
   if (!found) gemm_kernels_generic(t, &k);
   if (verbose()) {
-    static std::atomic<bool> logged[4][5];
-    if (!logged[int(t)][int(isa)].exchange(true))
+    static std::atomic<bool> logged[4][5][2];
+    if (!logged[int(t)][int(isa)][k.a_kind == AKind::BF16].exchange(true))
       std::fprintf(stderr, "ffvo: gemm %s weights at isa %s -> %s\n", weight_type_name(t),
                    isa_name(isa), k.name);
   }
@@ -66,6 +80,7 @@ int64_t chunk_rows(int64_t m, int64_t row_bytes, int mr, int64_t panels, int thr
   const int64_t budget = int64_t(1) << 20;
   int64_t mc_max = budget / (row_bytes > 0 ? row_bytes : 1);
   mc_max = mc_max / 6 * 6;
+  if (mc_max > kTaskRowsMax) mc_max = kTaskRowsMax;
   if (mc_max < 6) mc_max = 6;
   int64_t chunks = (m + mc_max - 1) / mc_max;
   while (chunks * panels < 4 * threads && (m + chunks) / (chunks + 1) >= 6) ++chunks;
@@ -202,5 +217,7 @@ void linear_q_s32(const QuantizedRows& a, const PackedLinear& w, int32_t* acc, i
 }
 
 const char* gemm_kernel_name(WeightType t) { return select_kernel(t).name; }
+
+void set_bf16_path(Bf16Path p) { g_bf16_path.store(int(p), std::memory_order_relaxed); }
 
 }  // namespace ffvo

@@ -122,7 +122,8 @@ Ref reference(const Layer& L, const float* a, int64_t lda, int64_t m, const Epil
   Ref r;
   r.y.resize(size_t(m * L.n));
   r.abs_sum.resize(r.y.size());
-  const bool bf16_acts = L.type == WeightType::BF16 && active_isa() >= Isa::Bf16;
+  const bool bf16_acts = L.type == WeightType::BF16 &&
+                         std::string(gemm_kernel_name(WeightType::BF16)).find("avx512bf16") != std::string::npos;
   RowsBuf qb(m, L.k);
   if (L.type == WeightType::S8) gemm_detail::quant_rows_generic(a, lda, 0, m, L.k, &qb.rows);
   for (int64_t i = 0; i < m; ++i) {
@@ -191,16 +192,31 @@ TEST(Gemm, ReportsLevelAndKernels) {
     EXPECT_NE(s8.find("vnni"), std::string::npos);
   }
   if (active_isa() >= Isa::Bf16) {
+    set_bf16_path(Bf16Path::Dot);
     EXPECT_NE(std::string(gemm_kernel_name(WeightType::BF16)).find("avx512bf16"), std::string::npos);
+    set_bf16_path(Bf16Path::Widen);
+    EXPECT_EQ(std::string(gemm_kernel_name(WeightType::BF16)).find("avx512bf16"), std::string::npos);
+    set_bf16_path(Bf16Path::Auto);
   }
   if (active_isa() == Isa::Generic) {
     EXPECT_NE(s8.find("generic"), std::string::npos);
   }
 }
 
+// At the Bf16 level both BF16 paths run (dot and widen); elsewhere the one path twice.
+const Bf16Path kBf16Paths[] = {Bf16Path::Dot, Bf16Path::Widen};
+
+struct Bf16PathScope {
+  explicit Bf16PathScope(Bf16Path p) { set_bf16_path(p); }
+  ~Bf16PathScope() { set_bf16_path(Bf16Path::Auto); }
+};
+
 TEST(Gemm, EveryTypeMatchesReferenceOnOddShapes) {
   uint32_t seed = 1;
-  for (WeightType t : kTypes) {
+  for (WeightType t : kTypes)
+  for (Bf16Path path : kBf16Paths) {
+    if (t != WeightType::BF16 && path == Bf16Path::Widen) continue;
+    Bf16PathScope scope(path);
     for (const Shape& s : kShapes) {
       const Layer L = make_layer(t, s.n, s.k, /*with_bias=*/(seed & 1) != 0, seed);
       const int64_t lda = s.k + 3, ldc = s.n + 5;
@@ -290,7 +306,10 @@ TEST(Gemm, QuantizeRowsMatchesScalarBytes) {
 
 TEST(Gemm, EpilogueBiasGeluLayerScaleResidualBf16) {
   const int64_t m = 11, n = 131, k = 75;
-  for (WeightType t : kTypes) {
+  for (WeightType t : kTypes)
+  for (Bf16Path path : kBf16Paths) {
+    if (t != WeightType::BF16 && path == Bf16Path::Widen) continue;
+    Bf16PathScope scope(path);
     const Layer L = make_layer(t, n, k, true, 900 + int(t));
     const auto a = random_acts(m, k, 901);
     std::vector<float> layer_scale(static_cast<size_t>(n));
@@ -330,7 +349,10 @@ TEST(Gemm, EpilogueBiasGeluLayerScaleResidualBf16) {
 
 TEST(Gemm, ResultsBitwiseIndependentOfThreadCount) {
   ThreadPool p2(2), p3(3);
-  for (WeightType t : kTypes) {
+  for (WeightType t : kTypes)
+  for (Bf16Path path : kBf16Paths) {
+    if (t != WeightType::BF16 && path == Bf16Path::Widen) continue;
+    Bf16PathScope scope(path);
     for (const Shape& s : {Shape{97, 300, 130}, Shape{5, 67, 588}, Shape{200, 64, 33}}) {
       const Layer L = make_layer(t, s.n, s.k, true, 31);
       const auto a = random_acts(s.m, s.k, 32);

@@ -3,9 +3,12 @@
 // Weights come as W[N][K] row-major (nn.Linear layout) in one of four storage types:
 //   F32   f32 FMA.
 //   F16   storage only: converted to f32 in registers (F16C), f32 FMA. No fp16 arithmetic.
-//   BF16  at the Bf16 ISA level the activations are rounded to bf16 and multiplied with
-//         vdpbf16ps (f32 accumulation); below it the weights are widened to f32 (exact) and
-//         the activations stay f32 (f32 FMA).
+//   BF16  two paths (set_bf16_path): "dot" rounds the activations to bf16 and multiplies with
+//         vdpbf16ps (f32 accumulation; Bf16 ISA level only); "widen" widens the weights to f32
+//         in registers (exact) and keeps the activations f32 (f32 FMA). Below the Bf16 level
+//         it is always "widen". By default "dot" is used on non-Intel CPUs (Zen 4/5: vdpbf16ps
+//         ≈ 2× FMA) and "widen" on Intel ones, where vdpbf16ps measured ~3.5× slower per
+//         instruction than FMA (docs/perf_gemm.md), so widening is faster there.
 //   S8    symmetric per output channel, W ≈ w_scale[n]·q[n][k]. Activations are quantized per
 //         token to u8 with a zero point (quant_rows.h); int32 accumulation over the WHOLE K
 //         (no 32-wide blocks), the zero-point correction zero[m]·colsum[n] is exact int32,
@@ -147,6 +150,11 @@ void linear_q_s32(const QuantizedRows& a, const PackedLinear& w, int32_t* acc, i
 // q/scale/zero buffers for M rows with out->ld >= quant_k_padded(K); its m/k/k_padded are set.
 void quantize_rows(const float* x, int64_t ld, int64_t m, int64_t k, QuantizedRows* out,
                    ThreadPool* pool);
+
+// Which BF16 path linear() takes at the Bf16 level (see the top of this file). Auto: by CPU
+// vendor; the environment variable FFVO_BF16_DOT=1 (dot) or 0 (widen) overrides Auto.
+enum class Bf16Path : uint8_t { Auto = 0, Dot = 1, Widen = 2 };
+void set_bf16_path(Bf16Path p);
 
 // Name of the microkernel linear() uses for t at the active ISA level, e.g.
 // "gemm_u8s8_s32_6x64c4_vnni" (for logs and benchmarks).
