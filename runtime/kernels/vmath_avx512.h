@@ -1,5 +1,6 @@
 // AVX-512 vector math shared by the *_avx512.cpp / *_bf16.cpp kernels (include only from files
-// compiled with AVX-512 flags). Accuracy: exp ~2 ulp; gelu ~1.2e-7 relative (erfc tail).
+// compiled with AVX-512 flags). Accuracy (tests/runtime/test_ops.cpp): exp ~2 ulp; GELU error
+// <= 1.1e-7 |x|, and <= 4e-7 relative in the negative tail (x < -1).
 #pragma once
 // GCC 12 warns "'__Y' may be used uninitialized" inside its own AVX-512 intrinsics headers (the
 // _mm512_undefined_ps() pass-through of unmasked ops, GCC bug 105593). It is a false positive;
@@ -68,7 +69,13 @@ static inline __m512 gelu_ps(__m512 x) {
   p = _mm512_fmadd_ps(p, t, _mm512_set1_ps(0.37409196f));
   p = _mm512_fmadd_ps(p, t, _mm512_set1_ps(1.00002368f));
   p = _mm512_fmadd_ps(p, t, _mm512_set1_ps(-1.26551223f));
-  const __m512 erfc_z = _mm512_mul_ps(t, exp_ps(_mm512_sub_ps(p, u2)));
+  // exp(-x^2/2 + p) as exp(-hi/2) * exp(p - lo/2) with x^2 = hi + lo exactly (FMA residual):
+  // folding -x^2/2 (up to ~40 here) into one argument would cost its rounding, ~2e-6 relative.
+  const __m512 hi = _mm512_mul_ps(x, x);
+  const __m512 lo = _mm512_fmsub_ps(x, x, hi);
+  const __m512 e_hi = exp_ps(_mm512_mul_ps(hi, _mm512_set1_ps(-0.5f)));
+  const __m512 e_lo = exp_ps(_mm512_fnmadd_ps(lo, _mm512_set1_ps(0.5f), p));
+  const __m512 erfc_z = _mm512_mul_ps(t, _mm512_mul_ps(e_hi, e_lo));
   // x >= 0: x (1 - erfc/2); x < 0: x erfc/2.
   const __m512 half_erfc = _mm512_mul_ps(erfc_z, _mm512_set1_ps(0.5f));
   const __mmask16 neg = _mm512_cmp_ps_mask(x, _mm512_setzero_ps(), _CMP_LT_OQ);
