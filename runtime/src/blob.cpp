@@ -349,7 +349,7 @@ void Blob::parse(const BlobOpenOptions& opts) {
   for (size_t i = 0; i < tensors_.size(); ++i) verified_[i] = false;
   file_.advise_sequential();
   if (opts.prefetch) file_.advise_willneed();
-  if (opts.verify_data) verify_all();
+  if (opts.verify_data) verify_all(opts.pool);
 }
 
 const std::string* Blob::find_meta(const std::string& key) const {
@@ -403,8 +403,20 @@ void Blob::verify(const BlobTensor& t) const {
   verified_[i].store(true, std::memory_order_release);
 }
 
-void Blob::verify_all() const {
-  for (const BlobTensor& t : tensors_) verify(t);
+void Blob::verify_all(ThreadPool* pool) const {
+  // Workers only record mismatches (the pool does not carry exceptions); the throw happens
+  // here, for the first bad tensor in file order, so the message does not depend on timing.
+  std::vector<uint8_t> bad(tensors_.size(), 0);
+  parallel_for(pool, int64_t(tensors_.size()), [&](int64_t i, int) {
+    const BlobTensor& t = tensors_[size_t(i)];
+    if (verified_[size_t(i)].load(std::memory_order_acquire)) return;
+    if (crc32c(t.data, size_t(t.size)) == t.crc32c)
+      verified_[size_t(i)].store(true, std::memory_order_release);
+    else
+      bad[size_t(i)] = 1;
+  });
+  for (size_t i = 0; i < tensors_.size(); ++i)
+    if (bad[i]) verify(tensors_[i]);  // throws with the computed and stored values
 }
 
 void Blob::release(const BlobTensor& t) const { file_.advise_dontneed(t.offset, t.size); }

@@ -248,6 +248,20 @@ void dump_value(const Json& j, std::string& out, int indent, int level) {
     case Json::Type::String: out += json_quote(j.as_string()); break;
     case Json::Type::Array: {
       const auto& a = j.as_array();
+      if (indent >= 0 && !a.empty() && a.size() <= 16) {
+        // Short arrays of scalars (shapes, offsets) stay on one line: "[3072, 1024]".
+        bool scalars = true;
+        for (const Json& e : a) scalars = scalars && !e.is_array() && !e.is_object();
+        if (scalars) {
+          out += '[';
+          for (size_t i = 0; i < a.size(); ++i) {
+            if (i) out += ", ";
+            dump_value(a[i], out, -1, 0);
+          }
+          out += ']';
+          break;
+        }
+      }
       out += '[';
       for (size_t i = 0; i < a.size(); ++i) {
         if (i) out += ',';

@@ -19,6 +19,7 @@
 #include "ffvo/runtime/blob.h"
 #include "ffvo/runtime/crc32c.h"
 #include "ffvo/runtime/error.h"
+#include "ffvo/runtime/thread_pool.h"
 
 using namespace ffvo;
 using namespace ffvo::quant;
@@ -250,6 +251,24 @@ TEST_F(BlobDamage, BadTensorCrc) {
   EXPECT_EQ(open_error(x, false), "(no error)");  // lazy: not checked at open
   std::string e = open_error(x, true);
   EXPECT_EQ(e.rfind(p() + "tensor '" + kBig + "' is corrupt: crc32c 0x", 0), 0u) << e;
+}
+
+TEST_F(BlobDamage, ParallelVerifyNamesTheFirstCorruptTensor) {
+  Bytes x = orig_;
+  x.b[size_t(x.get64(x.entry(2) + 64))] ^= 1;      // 'c'
+  x.b[size_t(x.get64(x.entry(1) + 64)) + 5] ^= 1;  // and the big one before it
+  open_error(x);  // writes the file
+  Blob b(path_);
+  ThreadPool pool(3);
+  std::string e;
+  try {
+    b.verify_all(&pool);
+  } catch (const Error& err) {
+    e = err.what();
+  }
+  EXPECT_EQ(e.rfind(p() + "tensor '" + kBig + "' is corrupt", 0), 0u) << e;
+  b.verify(b.get("a"));  // the intact one passes (and is remembered)
+  EXPECT_THROW(b.verify(b.get("c")), Error);
 }
 
 TEST_F(BlobDamage, NameOutsideStringTable) {

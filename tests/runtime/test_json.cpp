@@ -71,7 +71,8 @@ TEST(Json, RoundTripCompactAndPretty) {
   EXPECT_TRUE(std::signbit(Json::parse(j.dump()).get_number("neg_zero")));
   EXPECT_EQ(Json::parse("{\"k\":1}").dump(), "{\"k\":1}");
   EXPECT_EQ(Json(2.0).dump(), "2.0");  // stays a real, not an integer
-  EXPECT_EQ(Json::parse("[1,2]").dump(2), "[\n  1,\n  2\n]");
+  EXPECT_EQ(Json::parse("[1,2]").dump(2), "[1, 2]");  // short scalar arrays stay on one line
+  EXPECT_EQ(Json::parse("{\"a\":[1,{}]}").dump(2), "{\n  \"a\": [\n    1,\n    {}\n  ]\n}");
   EXPECT_EQ(json_quote("a\"b\x1f"), "\"a\\\"b\\u001f\"");
 }
 

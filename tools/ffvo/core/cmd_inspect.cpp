@@ -13,6 +13,7 @@
 #include "ffvo/runtime/crc32c.h"
 #include "ffvo/runtime/error.h"
 #include "ffvo/runtime/json.h"
+#include "ffvo/runtime/thread_pool.h"
 
 namespace ffvo::cli {
 namespace {
@@ -81,7 +82,7 @@ int inspect_blob(const std::string& path, bool as_json, bool verify) {
   double verify_s = -1;
   if (verify) {
     auto t0 = std::chrono::steady_clock::now();
-    b.verify_all();  // throws naming the first corrupt tensor
+    b.verify_all(&ThreadPool::global());  // throws naming the first corrupt tensor
     verify_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   const BlobHeader& h = b.header();

@@ -21,6 +21,7 @@
 #include "ffvo/runtime/json.h"
 #include "ffvo/runtime/mapped_file.h"
 #include "ffvo/runtime/tensor.h"
+#include "ffvo/runtime/thread_pool.h"
 
 namespace ffvo {
 
@@ -86,6 +87,7 @@ struct BlobTensor {
 struct BlobOpenOptions {
   bool verify_data = false;  // crc32c of every tensor at open (eager; ~memory bandwidth)
   bool prefetch = false;     // MADV_WILLNEED on the whole mapping (eager page-in)
+  ThreadPool* pool = nullptr;  // for verify_data; nullptr = the calling thread only
 };
 
 class Blob {
@@ -120,7 +122,9 @@ class Blob {
   // crc32c of one tensor's data (lazy: done once per tensor, then remembered; thread-safe).
   // Throws "<path>: tensor '<name>' is corrupt: crc32c ... expected ...".
   void verify(const BlobTensor& t) const;
-  void verify_all() const;
+  // Every tensor (in parallel on `pool` when given); throws for the first corrupt one in file
+  // order. Costs ~0.1 s per GB of CPU with SSE4.2 (0.6 s with the table), plus the page-in.
+  void verify_all(ThreadPool* pool = nullptr) const;
   // Drops the pages of a tensor that was repacked elsewhere (MADV_DONTNEED; the mapping stays
   // valid and re-reads from the file if touched again).
   void release(const BlobTensor& t) const;

@@ -1,0 +1,69 @@
+// libFuzzer target: ffvo::Blob must turn any input into either a valid blob or an ffvo::Error.
+// Each input is tried as given and with its two checksums recomputed, so that mutations reach
+// the directory and companion checks instead of stopping at the CRCs.
+#include <cstring>
+#include <vector>
+
+#include "ffvo/runtime/blob.h"
+#include "ffvo/runtime/crc32c.h"
+#include "ffvo/runtime/error.h"
+#include "fuzz_input_file.h"
+
+namespace {
+
+uint64_t get64(const uint8_t* p) {
+  uint64_t v = 0;
+  for (int i = 7; i >= 0; --i) v = (v << 8) | p[i];
+  return v;
+}
+void put32(uint8_t* p, uint32_t v) {
+  for (int i = 0; i < 4; ++i) p[i] = uint8_t(v >> (8 * i));
+}
+
+void fix_checksums(std::vector<uint8_t>& b) {
+  if (b.size() < ffvo::kBlobHeaderSize) return;
+  uint64_t sec[3][2] = {{get64(&b[48]), get64(&b[56])}, {get64(&b[32]), get64(&b[40])},
+                        {get64(&b[64]), get64(&b[72])}};
+  uint32_t c = 0;
+  for (auto& s : sec) {
+    if (s[0] > b.size() || s[1] > b.size() - s[0]) return;
+    c = ffvo::crc32c(&b[s[0]], s[1], c);
+  }
+  put32(&b[104], c);
+  put32(&b[124], ffvo::crc32c(b.data(), 124));
+}
+
+void open_and_walk(const std::vector<uint8_t>& bytes) {
+  FuzzInputFile f(bytes.data(), bytes.size());
+  if (!f.ok()) return;
+  try {
+    ffvo::Blob blob(f.path());
+    volatile uint64_t sink = 0;
+    for (const auto& t : blob.tensors()) {
+      if (t.size) sink = sink + static_cast<const uint8_t*>(t.data)[t.size - 1];
+      if (const auto* s = blob.scale_of(t)) sink = sink + s->size;
+      try {
+        blob.verify(t);
+      } catch (const ffvo::Error&) {
+      }
+    }
+    for (const auto& kv : blob.metadata()) sink = sink + kv.second.size();
+    try {
+      blob.meta_json(ffvo::kBlobKeyConfig);
+    } catch (const ffvo::Error&) {
+    }
+  } catch (const ffvo::Error&) {
+    // the expected outcome for damaged input
+  }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  std::vector<uint8_t> b(data, data + size);
+  open_and_walk(b);
+  if (size >= 8) std::memcpy(b.data(), ffvo::kBlobMagic, 8);
+  fix_checksums(b);
+  open_and_walk(b);
+  return 0;
+}
