@@ -1,6 +1,6 @@
 // AVX-512 LayerNorm and per-token quantization rows. Same two-pass statistics as the generic
 // rows (mean, then squared deviations) with 16 f32 lane accumulators; the quantization applies
-// the rule of ops.h with a true division and round-half-even (roundscale nearest).
+// the rule of ops.h (multiply by the f32 reciprocal, round half to even via roundscale).
 #include "vmath_avx512.h"  // first: it sets the diagnostics for the intrinsics
 
 #include <algorithm>
@@ -57,14 +57,14 @@ void quantize_avx512(const float* x, int64_t n, int64_t k_padded, uint8_t* q, fl
     vlo = _mm512_min_ps(vlo, v);
     vhi = _mm512_max_ps(vhi, v);
   }
-  float s;
+  float s, inv;
   int32_t z;
-  quant_params(_mm512_reduce_min_ps(vlo), v512::hmax(vhi), &s, &z);
-  const __m512 vs = _mm512_set1_ps(s), vz = _mm512_set1_ps(float(z));
+  quant_params(_mm512_reduce_min_ps(vlo), v512::hmax(vhi), &s, &inv, &z);
+  const __m512 vinv = _mm512_set1_ps(inv), vz = _mm512_set1_ps(float(z));
   const __m512 v0 = _mm512_setzero_ps(), v255 = _mm512_set1_ps(255.0f);
   for (int64_t j = 0; j < n; j += 16) {
     const __mmask16 m = v512::head_mask(n - j);
-    __m512 v = _mm512_div_ps(_mm512_maskz_loadu_ps(m, x + j), vs);
+    __m512 v = _mm512_mul_ps(_mm512_maskz_loadu_ps(m, x + j), vinv);
     v = _mm512_add_ps(_mm512_roundscale_ps(v, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC), vz);
     v = _mm512_min_ps(_mm512_max_ps(v, v0), v255);
     _mm_mask_storeu_epi8(q + j, m, _mm512_cvtepi32_epi8(_mm512_cvtps_epi32(v)));

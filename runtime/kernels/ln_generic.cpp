@@ -8,13 +8,14 @@
 namespace ffvo {
 namespace kern {
 
-void quant_params(float lo, float hi, float* scale, int32_t* zero) {
+void quant_params(float lo, float hi, float* scale, float* inv, int32_t* zero) {
   lo = std::min(lo, 0.0f);
   hi = std::max(hi, 0.0f);
-  float s = (hi - lo) / 255.0f;
-  if (!(s > 0.0f)) s = 1.0f;
-  float z = std::nearbyint(-lo / s);
+  const float s = hi > lo ? (hi - lo) / 255.0f : 1.0f;
+  const float r = 1.0f / s;
+  const float z = std::nearbyint(-lo * r);
   *scale = s;
+  *inv = r;
   *zero = int32_t(std::min(255.0f, std::max(0.0f, z)));
 }
 
@@ -47,12 +48,12 @@ void quantize_generic(const float* x, int64_t n, int64_t k_padded, uint8_t* q, f
     lo = std::min(lo, x[j]);
     hi = std::max(hi, x[j]);
   }
-  float s;
+  float s, inv;
   int32_t z;
-  quant_params(lo, hi, &s, &z);
+  quant_params(lo, hi, &s, &inv, &z);
   const float zf = float(z);
   for (int64_t j = 0; j < n; ++j) {
-    float v = std::nearbyint(x[j] / s) + zf;
+    float v = std::nearbyint(x[j] * inv) + zf;
     q[j] = uint8_t(std::min(255.0f, std::max(0.0f, v)));
   }
   for (int64_t j = n; j < k_padded; ++j) q[j] = uint8_t(z);

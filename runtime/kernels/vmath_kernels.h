@@ -50,8 +50,9 @@ void add_avx512(const float* a, const float* b, float* y, int64_t n);
 // The table for the active ISA level (FFVO_MAX_ISA honoured).
 const RowKernels& row_kernels();
 
-// Shared scalar pieces of the quantization rule, so every level computes scale and zero alike.
-void quant_params(float lo, float hi, float* scale, int32_t* zero);
+// Shared scalar piece of the quantization rule (ops.h), so every level computes scale, its
+// reciprocal and the zero point alike.
+void quant_params(float lo, float hi, float* scale, float* inv, int32_t* zero);
 
 }  // namespace kern
 }  // namespace ffvo

@@ -41,21 +41,19 @@ void for_row_chunks(ThreadPool* pool, int64_t m, int64_t n, F&& f) {
   });
 }
 
-void check_quant_out(const char* fn, const QuantizedRows* out, int64_t m, int64_t n) {
+void check_quant_out(const char* fn, QuantizedRows* out, int64_t m, int64_t n) {
   if (!out) throw Error(std::string(fn) + ": null output");
-  if (out->m != m || out->k != n) {
-    throw Error(std::string(fn) + ": output is " + std::to_string(out->m) + "x" +
-                std::to_string(out->k) + ", input " + std::to_string(m) + "x" +
-                std::to_string(n));
-  }
-  if (out->k_padded != quant_k_padded(n) || out->ld < out->k_padded) {
-    throw Error(std::string(fn) + ": output k_padded " + std::to_string(out->k_padded) +
-                " / ld " + std::to_string(out->ld) + " do not fit k = " + std::to_string(n) +
-                " (k_padded must be " + std::to_string(quant_k_padded(n)) + ")");
+  const int64_t kp = quant_k_padded(n);
+  if (out->ld < kp) {
+    throw Error(std::string(fn) + ": output row stride " + std::to_string(out->ld) +
+                " < k_padded " + std::to_string(kp) + " (k = " + std::to_string(n) + ")");
   }
   if (m > 0 && (!out->q || !out->scale || !out->zero)) {
     throw Error(std::string(fn) + ": output buffers not allocated");
   }
+  out->m = m;
+  out->k = n;
+  out->k_padded = kp;
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 
 #include "ffvo/runtime/cpu.h"
 #include "ffvo/runtime/error.h"
+#include "ffvo/runtime/gemm.h"
 #include "ffvo/runtime/ops.h"
 #include "ffvo/runtime/thread_pool.h"
 #include "vmath_kernels.h"
@@ -138,13 +139,20 @@ TEST_F(OpsTest, LayerNormQuantizeEqualsQuantizeOfLayerNorm) {
     std::vector<uint8_t> q1(size_t(m * kp)), q2(size_t(m * kp));
     std::vector<float> s1(static_cast<size_t>(m)), s2(static_cast<size_t>(m));
     std::vector<int32_t> z1(static_cast<size_t>(m)), z2(static_cast<size_t>(m));
-    ffvo::QuantizedRows o1{q1.data(), s1.data(), z1.data(), m, n, kp, kp};
-    ffvo::QuantizedRows o2{q2.data(), s2.data(), z2.data(), m, n, kp, kp};
+    ffvo::QuantizedRows o1{q1.data(), s1.data(), z1.data(), 0, 0, 0, kp};
+    ffvo::QuantizedRows o2{q2.data(), s2.data(), z2.data(), 0, 0, 0, kp};
     ffvo::layer_norm_quantize_rows(x.data(), n, m, n, g.data(), b.data(), 1e-6f, &o1, &pool);
-    ffvo::quantize_rows_ops(y.data(), n, m, n, &o2);
+    EXPECT_EQ(o1.m, m);
+    EXPECT_EQ(o1.k, n);
+    EXPECT_EQ(o1.k_padded, kp);
+    // The GEMM's own quantizer (gemm.h) must give the same bytes: one rule for both.
+    ffvo::quantize_rows(y.data(), n, m, n, &o2, &pool);
     EXPECT_EQ(q1, q2) << "n " << n;
     EXPECT_EQ(s1, s2);
     EXPECT_EQ(z1, z2);
+    std::fill(q2.begin(), q2.end(), 0);
+    ffvo::quantize_rows_ops(y.data(), n, m, n, &o2);
+    EXPECT_EQ(q1, q2) << "n " << n;
     // Against the generic level: the LayerNorm may differ in the last bit, so q by at most 1.
     std::vector<float> t(static_cast<size_t>(n));
     for (int64_t r = 0; r < m; ++r) {
@@ -165,10 +173,10 @@ TEST_F(OpsTest, QuantizeBadOutputThrows) {
   std::vector<uint8_t> q(12);
   float s;
   int32_t z;
-  ffvo::QuantizedRows bad{q.data(), &s, &z, 1, 10, 10, 12};  // k_padded must be 12
+  ffvo::QuantizedRows bad{q.data(), &s, &z, 1, 10, 10, 10};  // ld must be >= 12
   EXPECT_THROW(ffvo::quantize_rows_ops(x.data(), 10, 1, 10, &bad), ffvo::Error);
-  ffvo::QuantizedRows wrong_m{q.data(), &s, &z, 2, 10, 12, 12};
-  EXPECT_THROW(ffvo::layer_norm_quantize_rows(x.data(), 10, 1, 10, nullptr, nullptr, 1e-6f, &wrong_m),
+  ffvo::QuantizedRows no_buf{nullptr, &s, &z, 1, 10, 12, 12};
+  EXPECT_THROW(ffvo::layer_norm_quantize_rows(x.data(), 10, 1, 10, nullptr, nullptr, 1e-6f, &no_buf),
                ffvo::Error);
   EXPECT_THROW(ffvo::layer_norm_rows(x.data(), 5, x.data(), 5, 1, 10, nullptr, nullptr, 1e-6f), ffvo::Error);
 }

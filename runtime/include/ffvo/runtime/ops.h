@@ -37,25 +37,25 @@ void head_layer_norm_inplace(float* x, int64_t ldx, int64_t m, int heads, int he
                              ThreadPool* pool = nullptr);
 
 // ---- per-token quantization --------------------------------------------------------------
-// THE quantization rule (identical to quantize_rows of the int8 GEMM; keep them in step):
+// THE quantization rule, identical to ffvo::quantize_rows of the int8 GEMM (gemm.h), bit for
+// bit (tests/runtime/test_ops.cpp checks it against quantize_rows):
 //   per row:  lo = min(min_j x_j, 0), hi = max(max_j x_j, 0)
 //             scale = (hi - lo) / 255, or 1 when hi == lo (an all-zero row)
-//             zero  = clamp(nearbyint(-lo / scale), 0, 255)
-//             q_j   = clamp(nearbyint(x_j / scale) + zero, 0, 255)
-//   nearbyint rounds half to even (default FP environment). Columns k..k_padded-1 get q = zero
-//   so the padding contributes nothing after the zero-point correction. x_j / scale is a true
-//   division (not a multiply by a reciprocal), in f32.
+//             inv = 1 / scale;  zero = clamp(nearbyint(-lo * inv), 0, 255)
+//             q_j = clamp(nearbyint(x_j * inv) + zero, 0, 255)
+//   all in f32; nearbyint rounds half to even (default FP environment). Columns k..k_padded-1
+//   get q = zero so the padding contributes nothing after the zero-point correction.
 //
-// Fused LayerNorm -> quantize: out->q / scale / zero must be allocated by the caller for m
-// rows, out->m = m, out->k = n, out->k_padded = quant_k_padded(n), out->ld >= k_padded. The
-// normalised row is quantized from the same f32 values layer_norm_rows would write, so
-// layer_norm_quantize_rows == quantize(layer_norm_rows(x)) exactly.
+// Fused LayerNorm -> quantize: out->q / scale / zero must hold m rows with
+// out->ld >= quant_k_padded(n); out->m, k and k_padded are set here (as quantize_rows does).
+// The normalised row is quantized from the same f32 values layer_norm_rows writes, so
+// layer_norm_quantize_rows == quantize_rows(layer_norm_rows(x)) exactly.
 void layer_norm_quantize_rows(const float* x, int64_t ldx, int64_t m, int64_t n,
                               const float* gamma, const float* beta, float eps,
                               QuantizedRows* out, ThreadPool* pool = nullptr);
 
-// The same quantization without the LayerNorm (for inputs that are not normalised, e.g. the
-// GELU output feeding fc2). Named *_ops so as not to clash with the GEMM's quantize_rows.
+// The same quantization without the LayerNorm, on this file's row kernels (the GEMM's
+// quantize_rows gives the same bytes; either may be used).
 void quantize_rows_ops(const float* x, int64_t ldx, int64_t m, int64_t n, QuantizedRows* out,
                        ThreadPool* pool = nullptr);
 
