@@ -57,12 +57,15 @@ def all_pairs_mask(b, t, device):
     return m.expand(b, t, t).float()
 
 
-def point_alignment_scale(pred, gt, valid):
-    """Per-clip s* minimising sum (1/z) |s pred - gt|^2 over valid pixels (closed form, detached)."""
+def point_alignment_scale(pred, gt, valid, lo=0.1, hi=10.0):
+    """Per-clip s* minimising sum (1/z) |s pred - gt|^2 over valid pixels (closed form, detached),
+    clamped to [lo, hi]: the camera loss multiplies predicted translations by s*, and an unbounded s*
+    (predicted points collapsing towards 0) fed back into ever larger translation gradients and
+    diverged in a test run."""
     w = valid.float() / gt[..., 2].clamp_min(1e-6)
     num = (w * (pred * gt).sum(-1)).flatten(1).sum(1)
     den = (w * (pred * pred).sum(-1)).flatten(1).sum(1).clamp_min(1e-12)
-    return (num / den).detach()
+    return (num / den).detach().clamp(lo, hi)
 
 
 def stage_a_loss(out, batch, lambda_r=1.0, lambda_t=100.0, conf_weight=0.05, cam_weight=0.1):

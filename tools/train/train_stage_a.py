@@ -48,7 +48,7 @@ def parse(argv=None):
     ap.add_argument("--frames", type=int, default=8)
     ap.add_argument("--batch", type=int, default=1)
     ap.add_argument("--max-stride", type=int, default=2)
-    ap.add_argument("--lr", type=float, default=5e-4)
+    ap.add_argument("--lr", type=float, default=2e-4)
     ap.add_argument("--warmup", type=int, default=300)
     ap.add_argument("--save-every", type=int, default=250)
     ap.add_argument("--save-minutes", type=float, default=5.0)
