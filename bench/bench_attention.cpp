@@ -1,0 +1,135 @@
+// Flash-attention benchmark: ffvo::attention() at head_dim 64, f32 and bf16, against the
+// register-loop peak of the arithmetic each uses (FMA for f32, vdpbf16ps for bf16) measured in
+// the same process right before each block (the host is shared; % of peak is the figure that
+// survives the noise). Also LayerNorm -> per-token quantize in GB/s.
+//
+//   bench_attention [--threads 1,2] [--reps 3] [--n 8192] [--heads 1] [--ld 3072] [--only f32|bf16]
+//
+// q, k and v are column slices of one qkv buffer with row stride --ld (3072 = a 16-head
+// model's fused qkv output), as the model calls it.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "bench_util.h"
+#include "ffvo/runtime/attention.h"
+#include "ffvo/runtime/cpu.h"
+#include "ffvo/runtime/ops.h"
+#include "ffvo/runtime/thread_pool.h"
+#include "peak.h"
+
+using namespace ffvo;
+using namespace ffvo_bench;
+
+namespace {
+
+std::vector<int> parse_ints(const std::string& s) {
+  std::vector<int> v;
+  size_t i = 0;
+  while (i < s.size()) {
+    size_t j = s.find(',', i);
+    if (j == std::string::npos) j = s.size();
+    v.push_back(std::atoi(s.substr(i, j - i).c_str()));
+    i = j + 1;
+  }
+  return v;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<int> threads = {1, 2};
+  int reps = 3, heads = 1;
+  std::string only;  // "f32" or "bf16": run one precision (for profiling)
+  int64_t n = 8192, ld = 3072;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string k = argv[i], v = argv[i + 1];
+    if (k == "--threads") threads = parse_ints(v);
+    else if (k == "--reps") reps = std::atoi(v.c_str());
+    else if (k == "--n") n = std::atoll(v.c_str());
+    else if (k == "--heads") heads = std::atoi(v.c_str());
+    else if (k == "--ld") ld = std::atoll(v.c_str());
+    else if (k == "--only") only = v;
+    else {
+      std::fprintf(stderr, "bench_attention: unknown flag %s\n", k.c_str());
+      return 2;
+    }
+  }
+  const int hd = 64;
+  if (ld < 3 * heads * hd) ld = 3 * heads * hd;
+  const bool have_bf16 = detected_isa() >= Isa::Bf16;
+  if (detected_isa() < Isa::Avx512) {
+    std::fprintf(stderr, "bench_attention: needs AVX-512 for the peak loops\n");
+    return 1;
+  }
+  std::printf("cpu: %s; isa %s; f32 kernel %s; bf16 kernel %s\n", cpu_features().brand.c_str(),
+              isa_name(active_isa()), attention_kernel_name(AttnPrecision::F32),
+              attention_kernel_name(AttnPrecision::BF16));
+
+  std::vector<float> qkv(size_t(n * ld)), out(size_t(n * heads * hd));
+  // Cheap deterministic values in [-1, 1) (a normal RNG over 100 MB took longer than the runs).
+  uint32_t state = 12345u;
+  auto next = [&state] {
+    state = state * 1664525u + 1013904223u;
+    return float(int32_t(state)) * (1.0f / 2147483648.0f);
+  };
+  for (float& x : qkv) x = next();
+  AttentionArgs a;
+  a.q = qkv.data();
+  a.k = qkv.data() + heads * hd;
+  a.v = qkv.data() + 2 * heads * hd;
+  a.o = out.data();
+  a.ld_q = a.ld_k = a.ld_v = ld;
+  a.ld_o = heads * hd;
+  a.n_q = a.n_kv = n;
+  a.heads = heads;
+  a.head_dim = hd;
+  a.scale = 0.125f;
+  const double flops = attention_flops(a);
+
+  std::printf("\n| test | threads | min | median | unit | peak (median) | %% of peak (median) |\n");
+  std::printf("|---|---|---|---|---|---|---|\n");
+  for (int t : threads) {
+    ThreadPool pool(t);
+    for (AttnPrecision p : {AttnPrecision::F32, AttnPrecision::BF16}) {
+      if (p == AttnPrecision::BF16 && !have_bf16) continue;
+      if (!only.empty() && only != (p == AttnPrecision::F32 ? "f32" : "bf16")) continue;
+      a.precision = p;
+      const PeakKind pk = p == AttnPrecision::F32 ? PeakKind::Fma32 : PeakKind::Bf16;
+      std::vector<double> gf, peaks;
+      attention(a, &pool);  // warm-up
+      for (int r = 0; r < reps; ++r) {
+        peaks.push_back(measure_peak(pk, t, 0.2));
+        const double s = time_per_call([&] { attention(a, &pool); }, 0.3);
+        gf.push_back(flops / s * 1e-9);
+      }
+      const Stats g = stats_of(gf), pkst = stats_of(peaks);
+      std::printf("| attention %s %lldx%lld hd64 heads %d | %d | %.1f | %.1f | GFLOP/s | %.1f | %.1f %% |\n",
+                  p == AttnPrecision::F32 ? "f32" : "bf16", (long long)n, (long long)n, heads, t,
+                  g.min, g.median, pkst.median, 100.0 * g.median / pkst.median);
+      std::fflush(stdout);
+    }
+    // LayerNorm -> quantize, 8192 x 1024 (bytes: f32 in + u8 out + per-row scale/zero).
+    const int64_t m = 8192, d = 1024, kp = quant_k_padded(d);
+    std::vector<float> x(size_t(m * d)), g(size_t(d), 1.0f), b(size_t(d), 0.0f);
+    for (float& v : x) v = next();
+    std::vector<uint8_t> q(size_t(m * kp));
+    std::vector<float> sc(static_cast<size_t>(m));
+    std::vector<int32_t> zp(static_cast<size_t>(m));
+    QuantizedRows qr{q.data(), sc.data(), zp.data(), m, d, kp, kp};
+    const double bytes = double(m) * (double(d) * 4 + double(kp) + 8);
+    std::vector<double> gbs;
+    for (int r = 0; r < reps; ++r) {
+      const double s = time_per_call(
+          [&] { layer_norm_quantize_rows(x.data(), d, m, d, g.data(), b.data(), 1e-6f, &qr, &pool); }, 0.3);
+      gbs.push_back(bytes / s * 1e-9);
+    }
+    const Stats st = stats_of(gbs);
+    std::printf("| layer_norm_quantize 8192x1024 | %d | %.1f | %.1f | GB/s | | |\n", t, st.min, st.median);
+    std::fflush(stdout);
+  }
+  return 0;
+}
