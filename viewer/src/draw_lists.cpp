@@ -93,7 +93,7 @@ void build_world_lists(const Scene& s, const Camera& c, const RenderOptions& opt
       for (size_t i = 1; i < t.count; ++i) line(&out->trajectory, pose_at(t, i - 1), pose_at(t, i), t.rgb);
   }
 
-  if (opt.show_frustums) {
+  if (opt.show_frustums && opt.show_trajectories) {  // frustums belong to their trajectory
     const double size = opt.frustum_size > 0 ? opt.frustum_size
                         : c.orthographic     ? 14.0 * c.metres_per_pixel * std::max(1, c.height / 720)
                                              : 1.2;

@@ -48,7 +48,10 @@ class Framebuffer {
 Image render_offscreen(const Scene& s, const Camera& camera, const RenderOptions& opt,
                        RenderStats* stats, OffscreenTiming* timing) {
   check_scene(s, "scene");
-  if (count_visible(s, camera, 1) == 0) {
+  Scene drawn = s;  // what will actually be drawn must be in view
+  if (!opt.show_points) drawn.points = PointsView{};
+  if (!opt.show_trajectories) drawn.trajectories.clear();
+  if (count_visible(drawn, camera, 1) == 0) {
     size_t poses = 0;
     for (const TrajectoryView& t : s.trajectories) poses += t.count;
     throw Error("the view contains nothing: none of the " + std::to_string(s.points.count) +

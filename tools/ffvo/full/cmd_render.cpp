@@ -1,0 +1,364 @@
+// ffvo render: a point cloud and trajectories -> PNG through the offscreen (OSMesa) backend.
+// ffvo view shares everything here but the backend (cmd_view.cpp calls render_or_view).
+//
+// Inputs: --cloud (PLY/PCD), --traj / --gt (KITTI, TUM or EuRoC through postopt's readers), or
+// a synthetic cloud along the trajectory: --synth-points N (a street sampled directly) or
+// --synth-stream (per-frame corridor depth maps fused through map::VoxelMap, chunk by chunk:
+// the streaming-memory measurement).
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include "args.h"
+#include "command.h"
+#include "ffvo/map/cloud_io.h"
+#include "ffvo/map/frame_export.h"
+#include "ffvo/map/synthetic_cloud.h"
+#include "ffvo/map/synthetic_scene.h"
+#include "ffvo/map/voxel_map.h"
+#include "ffvo/postopt/trajectory_io.h"
+#include "ffvo/runtime/atomic_file.h"
+#include "ffvo/runtime/error.h"
+#include "ffvo/viewer/camera.h"
+#include "ffvo/viewer/offscreen.h"
+#include "ffvo/viewer/window.h"
+
+namespace ffvo::cli {
+
+int render_or_view(int argc, char** argv, bool window);
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+double peak_rss_mib() {
+  std::ifstream f("/proc/self/status");
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  return 0;
+}
+
+// A trajectory kept alive for the viewer's plain arrays.
+struct TrajectoryArrays {
+  std::vector<double> positions, rotations;
+  std::vector<Eigen::Matrix4d> poses;
+};
+
+TrajectoryArrays load_trajectory(const std::string& path, const std::string& format, double scale) {
+  const postopt::TrajectoryFormat f = format == "auto" ? postopt::guess_trajectory_format(path)
+                                                       : postopt::parse_trajectory_format(format);
+  const postopt::Trajectory t = postopt::read_trajectory(path, f);
+  postopt::check_trajectory(t, path);
+  if (t.size() == 0) throw file_error(path, "the trajectory has no poses");
+  TrajectoryArrays a;
+  for (const Eigen::Isometry3d& p : t.poses) {
+    const Eigen::Vector3d c = p.translation() * scale;
+    a.positions.insert(a.positions.end(), {c.x(), c.y(), c.z()});
+    const Eigen::Matrix3d r = p.linear();
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) a.rotations.push_back(r(i, j));
+    Eigen::Matrix4d m = p.matrix();
+    m.topRightCorner<3, 1>() = c;
+    a.poses.push_back(m);
+  }
+  return a;
+}
+
+viewer::Vec3 parse_vec3(const std::string& s, const std::string& flag) {
+  viewer::Vec3 v;
+  char extra = 0;
+  if (std::sscanf(s.c_str(), "%lf,%lf,%lf%c", &v.x, &v.y, &v.z, &extra) != 3 || !std::isfinite(norm(v)) ||
+      norm(v) == 0)
+    throw Error("--" + flag + " must be three numbers x,y,z, not all zero (got '" + s + "')");
+  return v;
+}
+
+// Fuses corridor point maps (map::corridor_point_map) rendered from every pose, `chunk` frames
+// at a time, and reports what the stream cost.
+map::Cloud fuse_synthetic_stream(const TrajectoryArrays& traj, const Args& a) {
+  map::Pinhole cam;
+  cam.width = a.i("synth-width");
+  cam.height = a.i("synth-height");
+  if (cam.width < 8 || cam.height < 8) throw Error("--synth-width/--synth-height must be at least 8");
+  // KITTI's 1241x376 camera (fx = 718.9) scaled to the point-map width, as pi3 sees it.
+  cam.fx = cam.fy = 718.856 * cam.width / 1241.0;
+  cam.cx = cam.width / 2.0;
+  cam.cy = cam.height / 2.0;
+  const int chunk = a.i("chunk");
+  if (chunk < 1) throw Error("--chunk must be at least 1");
+  map::FilterOptions filter;
+  filter.conf_threshold = float(a.f("conf-threshold"));
+  filter.edge_filter = !a.has("no-edge-filter");
+  map::VoxelMap fused(a.f("voxel"), filter);
+  const std::string export_dir = a.str("export-frames");
+  const int export_every = a.i("export-every");
+  if (!export_dir.empty()) make_dirs(export_dir);
+  const auto t0 = Clock::now();
+  const size_t n = traj.poses.size();
+  std::vector<map::PointMap> frames;
+  for (size_t start = 0; start < n; start += size_t(chunk)) {
+    frames.clear();
+    for (size_t i = start; i < std::min(n, start + size_t(chunk)); ++i)
+      frames.push_back(map::corridor_point_map(cam, traj.poses[i], int32_t(i)));
+    std::vector<map::PointMapView> views;
+    for (const map::PointMap& f : frames) views.push_back(f.view());
+    fused.add_chunk(views);
+    if (!export_dir.empty() && export_every > 0)
+      for (const map::PointMap& f : frames)
+        if (f.frame % export_every == 0) {
+          char name[64];
+          std::snprintf(name, sizeof name, "/frame_%06d.ply", f.frame);
+          map::write_cloud(export_dir + name, map::frame_world_cloud(f.view(), filter));
+        }
+  }
+  const map::FusionStats& st = fused.stats();
+  double length = 0;
+  for (size_t i = 1; i < n; ++i) {
+    const double* p = traj.positions.data() + i * 3;
+    length += std::sqrt((p[0] - p[-3]) * (p[0] - p[-3]) + (p[1] - p[-2]) * (p[1] - p[-2]) +
+                        (p[2] - p[-1]) * (p[2] - p[-1]));
+  }
+  std::printf("stream: %llu frames (%dx%d), %.2f km, %llu pixels, %llu fused, %llu voxels of %.3g, "
+              "grid %.1f MiB, %.1f s, peak RSS %.1f MiB\n",
+              (unsigned long long)st.frames, cam.width, cam.height, length / 1000,
+              (unsigned long long)st.pixels, (unsigned long long)st.points_fused,
+              (unsigned long long)st.voxels, fused.voxel_size(), fused.memory_bytes() / 1048576.0,
+              since(t0), peak_rss_mib());
+  return fused.extract(uint32_t(a.i("min-count")));
+}
+
+void add_options(Args& a, bool window) {
+  a.option("cloud", "", "point cloud, .ply or .pcd")
+      .option("traj", "", "estimated trajectory (camera-to-world poses)")
+      .option("gt", "", "ground-truth trajectory")
+      .option("traj-format", "auto", "auto, kitti, tum or euroc (for --traj and --gt)")
+      .option("scale-traj", "1", "multiply trajectory positions by this (synthetic runs)")
+      .option("synth-points", "", "synthesize a street cloud of N points along the first trajectory")
+      .flag("synth-stream", "fuse synthetic corridor point maps along the first trajectory")
+      .option("synth-width", "518", "synthetic point-map width")
+      .option("synth-height", "154", "synthetic point-map height")
+      .option("chunk", "32", "frames per fusion chunk")
+      .option("voxel", "0.1", "fusion voxel size")
+      .option("conf-threshold", "0.1", "keep pixels with sigmoid(conf) above this")
+      .flag("no-edge-filter", "keep depth/normal edge pixels")
+      .option("min-count", "1", "keep voxels seen at least this many times")
+      .option("export-frames", "", "folder for per-frame aligned point maps (PLY)")
+      .option("export-every", "100", "export every N-th frame")
+      .option("save-cloud", "", "write the (synthesized / filtered) cloud to this .ply or .pcd")
+      .option("sor", "", "statistical outlier removal NEIGHBOURS,STD_RATIO, e.g. 20,2.0")
+      .option("view", window ? "top" : "top", "top, chase or orbit")
+      .option("frame", "0", "frame the chase view follows / the orbit centres on (with --orbit-frame)")
+      .flag("orbit-frame", "orbit around --frame instead of the content's centre")
+      .option("yaw", "-60", "orbit yaw, degrees")
+      .option("pitch", "35", "orbit pitch, degrees")
+      .option("distance", "", "orbit distance (default: fits the content)")
+      .option("up", "", "world up x,y,z (default: from the trajectory's rotations, else 0,0,1)")
+      .option("color", "rgb", "rgb, height, confidence or frame")
+      .option("width", window ? "1280" : "1920", "image width")
+      .option("height", window ? "720" : "1080", "image height")
+      .option("point-size", "1", "point size, pixels")
+      .option("line-width", "", "trajectory line width, pixels (default: 3 per 1080 rows)")
+      .option("max-points", "0", "point budget; above it every k-th point is drawn (the legend says so)")
+      .option("frustums-every", "0", "a camera frustum every N poses (0: about 40 per trajectory)")
+      .flag("no-frustums", "no camera frustums")
+      .flag("no-trajectories", "no trajectory lines (the chase view still follows the first)")
+      .flag("no-grid", "no ground grid")
+      .flag("no-scale-bar", "no scale bar")
+      .flag("no-legend", "no legend");
+  if (window)
+    a.option("screenshot-dir", ".", "folder for screenshots (key P)")
+        .option("frames", "0", "exit after this many frames (0: until closed)")
+        .flag("play", "start the follow-camera playback")
+        .option("screenshot-at-exit", "", "write the last frame to this PNG");
+  else
+    a.option("out", "", "output PNG").flag("bench", "print a timing breakdown and the peak RSS");
+}
+
+}  // namespace
+
+int render_or_view(int argc, char** argv, bool window) {
+  const char* name = window ? "view" : "render";
+  Args a(window ? "usage: ffvo view [--cloud FILE] [--traj FILE] [--gt FILE] [options]\n"
+                  "Opens a window (needs an X server) on a point cloud and trajectories. Keys: 1-4 colour,\n"
+                  "V view, T trajectories, F frustums, G grid, B scale bar, L legend, +/- point size,\n"
+                  "SPACE playback, LEFT/RIGHT frame, P screenshot, R reset, ESC quit; drag orbits/pans, wheel zooms."
+                : "usage: ffvo render --out FILE.png [--cloud FILE] [--traj FILE] [--gt FILE] [options]\n"
+                  "Renders a point cloud and trajectories offscreen (OSMesa, no display needed) to a PNG.");
+  add_options(a, window);
+  int code = 0;
+  if (!a.parse(argc, argv, &code)) return code;
+  if (!a.positional().empty()) throw Error(std::string(name) + ": unexpected argument '" + a.positional()[0] + "'");
+  const auto t_start = Clock::now();
+  const std::string out = window ? "" : a.str("out");
+  if (!window && out.empty()) throw Error("render: --out FILE.png is required");
+
+  const double scale = a.f("scale-traj");
+  if (!(scale > 0)) throw Error("--scale-traj must be positive");
+  TrajectoryArrays est, gt;
+  if (!a.str("traj").empty()) est = load_trajectory(a.str("traj"), a.str("traj-format"), scale);
+  if (!a.str("gt").empty()) gt = load_trajectory(a.str("gt"), a.str("traj-format"), scale);
+  const TrajectoryArrays& first = !est.poses.empty() ? est : gt;
+
+  map::Cloud cloud;
+  const int n_sources = !a.str("cloud").empty() + a.has("synth-points") + a.has("synth-stream");
+  if (n_sources > 1) throw Error("use one of --cloud, --synth-points and --synth-stream");
+  viewer::Vec3 up{0, 0, 1};
+  viewer::TrajectoryView first_view;
+  first_view.count = first.poses.size();
+  first_view.rotations = first.rotations.empty() ? nullptr : first.rotations.data();
+  up = a.str("up").empty() ? viewer::up_from_rotations(first_view, up) : parse_vec3(a.str("up"), "up");
+  if (!a.str("cloud").empty()) {
+    cloud = map::read_cloud(a.str("cloud"));
+  } else if (a.has("synth-points") || a.has("synth-stream")) {
+    if (first.poses.empty()) throw Error("--synth-points/--synth-stream need --traj or --gt");
+    if (a.has("synth-stream")) {
+      cloud = fuse_synthetic_stream(first, a);
+    } else {
+      const long long n = std::stoll(a.str("synth-points"));
+      if (n < 1) throw Error("--synth-points must be positive");
+      std::vector<Eigen::Vector3d> path;
+      for (size_t i = 0; i < first.poses.size(); ++i)
+        path.emplace_back(first.positions[i * 3], first.positions[i * 3 + 1], first.positions[i * 3 + 2]);
+      cloud = map::synthesize_street_cloud(path, Eigen::Vector3d(up.x, up.y, up.z), size_t(n));
+    }
+  }
+  if (!a.str("sor").empty()) {
+    int k = 0;
+    double ratio = 0;
+    char extra = 0;
+    if (std::sscanf(a.str("sor").c_str(), "%d,%lf%c", &k, &ratio, &extra) != 2)
+      throw Error("--sor must be NEIGHBOURS,STD_RATIO, e.g. 20,2.0 (got '" + a.str("sor") + "')");
+    const size_t before = cloud.size();
+    cloud = map::remove_statistical_outliers(cloud, k, ratio);
+    std::printf("outlier removal: %zu of %zu points kept\n", cloud.size(), before);
+  }
+  if (!a.str("save-cloud").empty()) {
+    map::write_cloud(a.str("save-cloud"), cloud);
+    std::printf("wrote %s (%zu points)\n", a.str("save-cloud").c_str(), cloud.size());
+  }
+  const double load_s = since(t_start);
+
+  viewer::Scene scene;
+  scene.up = up;
+  if (!cloud.empty()) {
+    scene.points.count = cloud.size();
+    scene.points.xyz = cloud.positions.data()->data();
+    scene.points.rgb = cloud.colors.empty() ? nullptr : cloud.colors.data()->data();
+    scene.points.confidence = cloud.confidence.empty() ? nullptr : cloud.confidence.data();
+    scene.points.frame = cloud.frame.empty() ? nullptr : cloud.frame.data();
+  }
+  auto add_traj = [&](const TrajectoryArrays& t, std::array<uint8_t, 3> rgb, const char* label) {
+    if (t.poses.empty()) return;
+    viewer::TrajectoryView v;
+    v.count = t.poses.size();
+    v.positions = t.positions.data();
+    v.rotations = t.rotations.data();
+    v.rgb = rgb;
+    v.label = label;
+    scene.trajectories.push_back(v);
+  };
+  add_traj(est, viewer::kEstimateColour, "ESTIMATE");
+  add_traj(gt, viewer::kGroundTruthColour, "GROUND TRUTH");
+  viewer::check_scene(scene, a.str("cloud").empty() ? "input" : a.str("cloud"));
+
+  viewer::RenderOptions opt;
+  opt.colour = viewer::parse_colour_mode(a.str("color"));
+  opt.point_size = float(a.f("point-size"));
+  if (!(opt.point_size >= 1 && opt.point_size <= 64)) throw Error("--point-size must be in 1..64");
+  const int width = a.i("width"), height = a.i("height");
+  opt.line_width = a.str("line-width").empty() ? float(std::max(2.0, 3.0 * height / 1080.0))
+                                               : float(a.f("line-width"));
+  const long long budget = std::stoll(a.str("max-points"));
+  if (budget < 0) throw Error("--max-points must not be negative");
+  opt.point_budget = size_t(budget);
+  const int every = a.i("frustums-every");
+  if (every < 0) throw Error("--frustums-every must not be negative");
+  opt.frustum_every = size_t(every);
+  opt.show_frustums = !a.has("no-frustums");
+  opt.show_trajectories = !a.has("no-trajectories");
+  opt.show_grid = !a.has("no-grid");
+  opt.show_scale_bar = !a.has("no-scale-bar");
+  opt.show_legend = !a.has("no-legend");
+
+  const std::string view = a.str("view");
+  const int frame = a.i("frame");
+  if (frame < 0) throw Error("--frame must not be negative");
+  if (window) {
+    viewer::WindowOptions w;
+    w.width = width;
+    w.height = height;
+    w.screenshot_dir = a.str("screenshot-dir");
+    w.view = view == "top" ? viewer::ViewMode::kTopDown : view == "chase" ? viewer::ViewMode::kChase
+             : view == "orbit" ? viewer::ViewMode::kOrbit
+                               : throw Error("--view must be top, chase or orbit, not '" + view + "'");
+    viewer::WindowViewer v(scene, opt, w);
+    for (int k = 0; k < frame; ++k) v.key(262 /* GLFW_KEY_RIGHT */);
+    if (a.has("play")) v.key(32 /* GLFW_KEY_SPACE */);
+    const int frames = a.i("frames");
+    for (int k = 0; frames <= 0 || k < frames; ++k)
+      if (!v.step()) break;
+    if (!a.str("screenshot-at-exit").empty()) {
+      v.render_frame();
+      viewer::write_png(a.str("screenshot-at-exit"), v.read_back_buffer());
+    }
+    return kExitOk;
+  }
+
+  viewer::Camera cam;
+  if (view == "top") {
+    viewer::TopDownSpec t;
+    t.up = up;
+    cam = viewer::top_down_camera(scene, t, width, height);
+  } else if (view == "chase") {
+    viewer::ChaseSpec c;
+    c.frame = size_t(frame);
+    cam = viewer::chase_camera(scene, c, width, height);
+  } else if (view == "orbit") {
+    viewer::OrbitSpec o = viewer::orbit_fit(scene);
+    if (a.has("orbit-frame")) {
+      if (scene.trajectories.empty() || size_t(frame) >= scene.trajectories[0].count)
+        throw Error("--orbit-frame: frame " + std::to_string(frame) + " is not in the trajectory");
+      const double* p = scene.trajectories[0].positions + size_t(frame) * 3;
+      o.target = {p[0], p[1], p[2]};
+      o.distance = 40;
+    }
+    o.yaw_deg = a.f("yaw");
+    o.pitch_deg = a.f("pitch");
+    if (!a.str("distance").empty()) o.distance = a.f("distance");
+    cam = viewer::orbit_camera(scene, o, width, height);
+  } else {
+    throw Error("--view must be top, chase or orbit, not '" + view + "'");
+  }
+  viewer::RenderStats stats;
+  viewer::OffscreenTiming timing;
+  const auto t_render = Clock::now();
+  const viewer::Image img = viewer::render_offscreen(scene, cam, opt, &stats, &timing);
+  const double render_s = since(t_render);
+  const auto t_png = Clock::now();
+  viewer::write_png(out, img);
+  const double png_s = since(t_png);
+  std::printf("wrote %s (%dx%d, %zu of %zu points drawn%s)\n", out.c_str(), width, height, stats.points_drawn,
+              stats.points_total, stats.points_drawn < stats.points_total ? ", level of detail" : "");
+  if (a.has("bench"))
+    std::printf("bench: load/synthesize %.2f s, render %.2f s (upload %.2f, draw %.2f, readback %.2f), "
+                "png %.2f s, total %.2f s, peak RSS %.0f MiB\n",
+                load_s, render_s, timing.upload_s, timing.draw_s, timing.readback_s, png_s, since(t_start),
+                peak_rss_mib());
+  return kExitOk;
+}
+
+namespace {
+int cmd_render(int argc, char** argv) { return render_or_view(argc, argv, false); }
+}  // namespace
+
+}  // namespace ffvo::cli
+
+FFVO_COMMAND(render, "point cloud and trajectories -> PNG (offscreen, no display needed)", ffvo::cli::cmd_render);
