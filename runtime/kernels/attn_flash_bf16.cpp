@@ -4,8 +4,8 @@
 //           broadcast: S^T[j][i] += k[j][2p] q[i][2p] + k[j][2p+1] q[i][2p+1];
 //   values: P^T and v are paired along keys: pb[j/2][i] = (p[j][i], p[j+1][i]),
 //           vb[j/2][c] = (v[j][c], v[j+1][c]); O^T[c][i] += pair dot.
-// The k and v rows of a key block are converted once per query tile (about 6 % of the dot
-// work at head_dim 64); softmax and accumulation stay f32.
+// k and v are converted once per head by the driver's packing step (k rows of bf16 pairs,
+// v pairs along keys); only P is converted per block. Softmax and accumulation stay f32.
 #include "vmath_avx512.h"  // first: it sets the diagnostics for the intrinsics
 
 #include "attn_flash_driver.h"
@@ -30,6 +30,34 @@ inline __m512i bcast32(const uint32_t* p) {
 }
 
 struct Bf16Kernels : Avx512Ops {
+  using KvWord = uint32_t;  // one bf16 pair
+
+  // Packed K: [n_kv][hd/2] pairs (k[j][2p], k[j][2p+1]); packed V: [ceil(n_kv/2)][hd] pairs
+  // (v[2j'][c], v[2j'+1][c]), the missing partner of an odd last key being zero.
+  static size_t k_words(int64_t n_kv, int hd) { return size_t(n_kv) * size_t(hd / 2); }
+  static size_t v_words(int64_t n_kv, int hd) { return size_t((n_kv + 1) / 2) * size_t(hd); }
+  static void pack_k(const float* k, int64_t ld, int64_t j0, int64_t j1, int hd, bool,
+                     uint32_t* dst) {
+    for (int64_t j = j0; j < j1; ++j) {
+      for (int c = 0; c < hd; c += 16) {
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + j * (hd / 2) + c / 2),
+                            (__m256i)_mm512_cvtneps_pbh(_mm512_loadu_ps(k + j * ld + c)));
+      }
+    }
+  }
+  // j0 is even (the driver packs in chunks of an even number of rows).
+  static void pack_v(const float* v, int64_t ld, int64_t j0, int64_t j1, int64_t n_kv, int hd,
+                     bool, uint32_t* dst) {
+    for (int64_t j = j0; j < j1; j += 2) {
+      const bool alone = j + 1 >= n_kv;
+      for (int c = 0; c < hd; c += 16) {
+        const __m512 a = _mm512_loadu_ps(v + j * ld + c);
+        const __m512 b = alone ? _mm512_setzero_ps() : _mm512_loadu_ps(v + (j + 1) * ld + c);
+        _mm512_storeu_si512(dst + (j / 2) * hd + c, pair_bf16(a, b));
+      }
+    }
+  }
+
   template <int QV>
   static void pack_q(const float* q, int64_t ldq, int64_t nq, int hd, bool, FlashScratch& sc) {
     constexpr int QT = QV * W;
@@ -68,16 +96,10 @@ struct Bf16Kernels : Avx512Ops {
   }
 
   template <int QV>
-  static void qk(const float* k, int64_t ldk, int nk, int hd, FlashScratch& sc, float* s) {
+  static void qk(const uint32_t* kpack, int64_t j0, int nk, int hd, FlashScratch& sc, float* s) {
     constexpr int QT = QV * W;
     const int half = hd / 2;
-    uint32_t* kb = sc.kb.get<uint32_t>(size_t(kBlockKeys) * half);
-    for (int j = 0; j < nk; ++j) {
-      for (int c = 0; c < hd; c += 16) {
-        _mm256_storeu_si256(reinterpret_cast<__m256i*>(kb + j * half + c / 2),
-                            (__m256i)_mm512_cvtneps_pbh(_mm512_loadu_ps(k + j * ldk + c)));
-      }
-    }
+    const uint32_t* kb = kpack + j0 * half;
     const uint32_t* qt = static_cast<const uint32_t*>(sc.qt.p);
     int j = 0;
     for (; j + kRK <= nk; j += kRK) qk_micro<QV, kRK>(qt, kb + j * half, hd, s + j * QT);
@@ -106,20 +128,15 @@ struct Bf16Kernels : Avx512Ops {
   }
 
   template <int QV>
-  static void pv(const float* v, int64_t ldv, int nk, int hd, const float* p, FlashScratch& sc,
-                 float* ot) {
+  static void pv(const uint32_t* vpack, int64_t j0, int nk, int hd, const float* p,
+                 FlashScratch& sc, float* ot) {
     constexpr int QT = QV * W;
     const int nk2 = (nk + 1) / 2;
-    uint32_t* vb = sc.vb.get<uint32_t>(size_t(kBlockKeys / 2 + 1) * hd);
+    const uint32_t* vb = vpack + (j0 / 2) * hd;  // j0 is even
     uint32_t* pb = sc.pb.get<uint32_t>(size_t(kBlockKeys / 2 + 1) * QT);
     for (int j2 = 0; j2 < nk2; ++j2) {
       const int j = 2 * j2;
-      const bool odd_tail = j + 1 >= nk;  // the last key of an odd block pairs with zero
-      for (int c = 0; c < hd; c += 16) {
-        const __m512 a = _mm512_loadu_ps(v + j * ldv + c);
-        const __m512 b = odd_tail ? _mm512_setzero_ps() : _mm512_loadu_ps(v + (j + 1) * ldv + c);
-        _mm512_storeu_si512(vb + j2 * hd + c, pair_bf16(a, b));
-      }
+      const bool odd_tail = j + 1 >= nk;  // the last key of an odd block pairs with p = 0
       for (int u = 0; u < QV; ++u) {
         const __m512 a = _mm512_loadu_ps(p + j * QT + u * W);
         const __m512 b = odd_tail ? _mm512_setzero_ps() : _mm512_loadu_ps(p + (j + 1) * QT + u * W);

@@ -14,6 +14,12 @@
 //                                                            (pv microkernel, RC dims x QV vecs)
 // Finally o[i][c] = O^T[c][i] / l[i]. Rows fully masked so far keep m = -FLT_MAX (not -inf),
 // so no inf - inf appears; their p are exactly 0.
+//
+// K and V of a (batch, head) are first packed into contiguous rows (f32, or bf16 words for the
+// bf16 policy), in parallel, and then all query tiles of that head read the packed copy. In the
+// model's layout (q/k/v slices of a qkv row of 3072 floats) each key row sits on its own 4 KiB
+// page; reading 8k such rows for every query tile thrashed the TLB, and the bf16 kernel would
+// otherwise convert every key block once per query tile.
 #pragma once
 #include <algorithm>
 #include <cfloat>
@@ -53,20 +59,19 @@ struct AlignedBuf {
 };
 
 struct FlashScratch {
-  AlignedBuf qt, s, ot, kr, vr, kb, vb, pb;
+  AlignedBuf qt, s, ot, pb;
 };
 
 inline float round_bf16(float x) { return bf16_to_f32(f32_to_bf16(x)); }
 
 template <class P, int QV>
 void flash_tile(const AttentionArgs& a, bool emulate_bf16, int64_t b, int h, int64_t i0,
-                int64_t nq, FlashScratch& sc) {
+                int64_t nq, const typename P::KvWord* kpack, const typename P::KvWord* vpack,
+                FlashScratch& sc) {
   using V = typename P::V;
   constexpr int W = P::W, QT = QV * W, KB = P::kBlockKeys;
   const int hd = a.head_dim;
   const float* q = a.q + b * a.batch_q + i0 * a.ld_q + int64_t(h) * hd;
-  const float* kbase = a.k + b * a.batch_k + int64_t(h) * hd;
-  const float* vbase = a.v + b * a.batch_v + int64_t(h) * hd;
   float* o = a.o + b * a.batch_o + i0 * a.ld_o + int64_t(h) * hd;
 
   P::template pack_q<QV>(q, a.ld_q, nq, hd, emulate_bf16, sc);
@@ -80,6 +85,7 @@ void flash_tile(const AttentionArgs& a, bool emulate_bf16, int64_t b, int h, int
       kv0 = std::min(kv0, a.kv_begin[i0 + i]);
       kv1 = std::max(kv1, a.kv_end[i0 + i]);
     }
+    kv0 &= ~int64_t(1);  // blocks start on an even key: the bf16 value pairs are (2j, 2j+1)
   }
   float* s = sc.s.get<float>(size_t(KB) * QT);
   float* ot = sc.ot.get<float>(size_t(hd) * QT);
@@ -93,23 +99,7 @@ void flash_tile(const AttentionArgs& a, bool emulate_bf16, int64_t b, int h, int
 
   for (int64_t j0 = kv0; j0 < kv1; j0 += KB) {
     const int nk = int(std::min<int64_t>(KB, kv1 - j0));
-    const float* kp = kbase + j0 * a.ld_k;
-    const float* vp = vbase + j0 * a.ld_v;
-    int64_t ldk = a.ld_k, ldv = a.ld_v;
-    if (emulate_bf16) {  // rounded copies of this block's k and v rows
-      float* kr = sc.kr.get<float>(size_t(KB) * hd);
-      float* vr = sc.vr.get<float>(size_t(KB) * hd);
-      for (int j = 0; j < nk; ++j) {
-        for (int c = 0; c < hd; ++c) {
-          kr[j * hd + c] = round_bf16(kp[j * a.ld_k + c]);
-          vr[j * hd + c] = round_bf16(vp[j * a.ld_v + c]);
-        }
-      }
-      kp = kr;
-      vp = vr;
-      ldk = ldv = hd;
-    }
-    P::template qk<QV>(kp, ldk, nk, hd, sc, s);
+    P::template qk<QV>(kpack, j0, nk, hd, sc, s);
 
     if (windowed) {  // -inf outside each query's own window
       for (int64_t i = 0; i < nq; ++i) {
@@ -151,7 +141,7 @@ void flash_tile(const AttentionArgs& a, bool emulate_bf16, int64_t b, int h, int
         for (int i = 0; i < QT; ++i) s[j * QT + i] = round_bf16(s[j * QT + i]);
       }
     }
-    P::template pv<QV>(vp, ldv, nk, hd, s, sc, ot);
+    P::template pv<QV>(vpack, j0, nk, hd, s, sc, ot);
   }
 
   alignas(64) float inv[QT];
@@ -162,34 +152,65 @@ void flash_tile(const AttentionArgs& a, bool emulate_bf16, int64_t b, int h, int
   }
 }
 
-// Runs all (batch x head x query tile) tasks of one call with policy P.
+// Runs all (batch x head x query tile) tasks of one call with policy P: heads are taken in
+// groups (enough query tiles per group to keep every thread busy); a group's K and V are
+// packed in parallel, then its tiles run in parallel. The grouping depends only on the shape,
+// and every tile is computed the same way whichever thread takes it.
 template <class P>
 void flash_run(const AttentionArgs& a, bool emulate_bf16, ThreadPool* pool) {
+  using Word = typename P::KvWord;
   constexpr int QTmax = P::kMaxQV * P::W;
+  constexpr int64_t kPackRows = 256;  // rows per packing task (even)
+  const int hd = a.head_dim;
   const int64_t tiles = (a.n_q + QTmax - 1) / QTmax;
-  const int64_t tasks = a.batch * a.heads * tiles;
+  const int64_t n_bh = a.batch * a.heads;
+  const size_t kw = P::k_words(a.n_kv, hd), vw = P::v_words(a.n_kv, hd);
+  // At least 32 tiles per group, and packed copies of at most ~256 MiB.
+  const size_t bh_bytes = (kw + vw) * sizeof(Word);
+  int64_t group = std::max<int64_t>(1, (32 + tiles - 1) / tiles);
+  group = std::min<int64_t>(group, std::max<int64_t>(1, int64_t((size_t(256) << 20) / std::max<size_t>(bh_bytes, 1))));
+  group = std::min(group, n_bh);
   const int n_threads = pool ? std::max(1, pool->n_threads()) : 1;
   std::vector<FlashScratch> scratch(static_cast<size_t>(n_threads));
-  parallel_for(pool, tasks, [&](int64_t t, int thread) {
-    const int64_t tile = t % tiles, bh = t / tiles;
-    const int h = int(bh % a.heads);
-    const int64_t b = bh / a.heads;
-    const int64_t i0 = tile * QTmax, nq = std::min<int64_t>(QTmax, a.n_q - i0);
-    const int qv = int((nq + P::W - 1) / P::W);
-    FlashScratch& sc = scratch[size_t(thread)];
-    switch (qv) {
-      case 1: flash_tile<P, 1>(a, emulate_bf16, b, h, i0, nq, sc); break;
-      case 2:
-        if constexpr (P::kMaxQV >= 2) flash_tile<P, 2>(a, emulate_bf16, b, h, i0, nq, sc);
-        break;
-      case 3:
-        if constexpr (P::kMaxQV >= 3) flash_tile<P, 3>(a, emulate_bf16, b, h, i0, nq, sc);
-        break;
-      default:
-        if constexpr (P::kMaxQV >= 4) flash_tile<P, 4>(a, emulate_bf16, b, h, i0, nq, sc);
-        break;
-    }
-  });
+  AlignedBuf packed;
+  Word* pk = packed.get<Word>(size_t(group) * (kw + vw));
+  const int64_t pack_chunks = (a.n_kv + kPackRows - 1) / kPackRows;
+
+  for (int64_t g0 = 0; g0 < n_bh; g0 += group) {
+    const int64_t gn = std::min(group, n_bh - g0);
+    parallel_for(pool, gn * pack_chunks, [&](int64_t t, int) {
+      const int64_t bh = g0 + t / pack_chunks, c = t % pack_chunks;
+      const int64_t b = bh / a.heads;
+      const int h = int(bh % a.heads);
+      const int64_t j0 = c * kPackRows, j1 = std::min(a.n_kv, j0 + kPackRows);
+      Word* kp = pk + size_t(bh - g0) * (kw + vw);
+      P::pack_k(a.k + b * a.batch_k + int64_t(h) * hd, a.ld_k, j0, j1, hd, emulate_bf16, kp);
+      P::pack_v(a.v + b * a.batch_v + int64_t(h) * hd, a.ld_v, j0, j1, a.n_kv, hd, emulate_bf16,
+                kp + kw);
+    });
+    parallel_for(pool, gn * tiles, [&](int64_t t, int thread) {
+      const int64_t bh = g0 + t / tiles, tile = t % tiles;
+      const int h = int(bh % a.heads);
+      const int64_t b = bh / a.heads;
+      const int64_t i0 = tile * QTmax, nq = std::min<int64_t>(QTmax, a.n_q - i0);
+      const int qv = int((nq + P::W - 1) / P::W);
+      const Word* kp = pk + size_t(bh - g0) * (kw + vw);
+      const Word* vp = kp + kw;
+      FlashScratch& sc = scratch[size_t(thread)];
+      switch (qv) {
+        case 1: flash_tile<P, 1>(a, emulate_bf16, b, h, i0, nq, kp, vp, sc); break;
+        case 2:
+          if constexpr (P::kMaxQV >= 2) flash_tile<P, 2>(a, emulate_bf16, b, h, i0, nq, kp, vp, sc);
+          break;
+        case 3:
+          if constexpr (P::kMaxQV >= 3) flash_tile<P, 3>(a, emulate_bf16, b, h, i0, nq, kp, vp, sc);
+          break;
+        default:
+          if constexpr (P::kMaxQV >= 4) flash_tile<P, 4>(a, emulate_bf16, b, h, i0, nq, kp, vp, sc);
+          break;
+      }
+    });
+  }
 }
 
 // The f32 microkernels, generic over the vector operations of P (used by the generic, avx2 and
@@ -197,7 +218,32 @@ void flash_run(const AttentionArgs& a, bool emulate_bf16, ThreadPool* pool) {
 template <class Ops>
 struct F32Kernels : Ops {
   using V = typename Ops::V;
+  using KvWord = float;
   static constexpr int W = Ops::W;
+
+  // Packed K and V: [n_kv][hd] f32 rows (rounded to bf16 values when emulating bf16).
+  static size_t k_words(int64_t n_kv, int hd) { return size_t(n_kv) * size_t(hd); }
+  static size_t v_words(int64_t n_kv, int hd) { return size_t(n_kv) * size_t(hd); }
+  static void pack_rows(const float* x, int64_t ld, int64_t j0, int64_t j1, int hd, bool round,
+                        float* dst) {
+    for (int64_t j = j0; j < j1; ++j) {
+      const float* src = x + j * ld;
+      float* d = dst + j * hd;
+      if (round) {
+        for (int c = 0; c < hd; ++c) d[c] = round_bf16(src[c]);
+      } else {
+        std::memcpy(d, src, sizeof(float) * size_t(hd));
+      }
+    }
+  }
+  static void pack_k(const float* k, int64_t ld, int64_t j0, int64_t j1, int hd, bool round,
+                     float* dst) {
+    pack_rows(k, ld, j0, j1, hd, round, dst);
+  }
+  static void pack_v(const float* v, int64_t ld, int64_t j0, int64_t j1, int64_t, int hd,
+                     bool round, float* dst) {
+    pack_rows(v, ld, j0, j1, hd, round, dst);
+  }
 
   template <int QV>
   static void pack_q(const float* q, int64_t ldq, int64_t nq, int hd, bool round,
@@ -232,9 +278,11 @@ struct F32Kernels : Ops {
   }
 
   template <int QV>
-  static void qk(const float* k, int64_t ldk, int nk, int hd, FlashScratch& sc, float* s) {
+  static void qk(const float* kpack, int64_t j0, int nk, int hd, FlashScratch& sc, float* s) {
     constexpr int QT = QV * W, RK = Ops::kRK;
     const float* qt = static_cast<const float*>(sc.qt.p);
+    const float* k = kpack + j0 * hd;
+    const int64_t ldk = hd;
     int j = 0;
     for (; j + RK <= nk; j += RK) qk_micro<QV, RK>(qt, k + j * ldk, ldk, hd, s + j * QT);
     for (; j < nk; ++j) qk_micro<QV, 1>(qt, k + j * ldk, ldk, hd, s + j * QT);
@@ -263,9 +311,11 @@ struct F32Kernels : Ops {
   }
 
   template <int QV>
-  static void pv(const float* v, int64_t ldv, int nk, int hd, const float* p, FlashScratch&,
+  static void pv(const float* vpack, int64_t j0, int nk, int hd, const float* p, FlashScratch&,
                  float* ot) {
     constexpr int QT = QV * W, RC = Ops::kRC;
+    const float* v = vpack + j0 * hd;
+    const int64_t ldv = hd;
     int c = 0;
     for (; c + RC <= hd; c += RC) pv_micro<QV, RC>(v + c, ldv, nk, p, ot + c * QT);
     // hd is a multiple of 16: the tail is hd % RC dims, handled 2 or 1 at a time.
