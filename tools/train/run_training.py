@@ -21,9 +21,12 @@ PY = sys.executable
 EXIT_TIME_LIMIT = 3  # as train_common.EXIT_TIME_LIMIT
 
 
-def run(args):
+def run(args, accept_time_limit=False):
     print("+", " ".join(args), flush=True)
     r = subprocess.run(args)
+    if r.returncode == EXIT_TIME_LIMIT and accept_time_limit:
+        print("stage stopped by its time limit; continuing with what it exported", flush=True)
+        return
     if r.returncode == EXIT_TIME_LIMIT:
         print("stage stopped by its time limit; re-run this command to continue", flush=True)
         sys.exit(EXIT_TIME_LIMIT)
@@ -36,18 +39,29 @@ def main():
     ap.add_argument("--data", help="training sequences")
     ap.add_argument("--random", action="store_true", help="smoke run on random clips")
     ap.add_argument("--val-data", help="held-out sequences for eval_pose.py (default: skip the evaluation)")
+    ap.add_argument("--holdout", nargs="*", default=[],
+                    help="sequence names in --data kept out of training and evaluated (with --val-data unset)")
     ap.add_argument("--ckpt-dir", required=True)
     ap.add_argument("--steps-a", type=int, default=5000)
     ap.add_argument("--steps-b", type=int, default=2000)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--max-minutes-a", type=float, default=0, help="time limit of stage A (0 = none)")
     ap.add_argument("--max-minutes-b", type=float, default=0, help="time limit of stage B (0 = none)")
+    ap.add_argument("--accept-partial-a", action="store_true",
+                    help="go on to stage B when stage A stops at its time limit (if stage A is resumed "
+                         "later, delete stage_b_last.pt: its pose decoder fits the old backbone)")
     ap.add_argument("--export", default=os.path.join(HERE, "..", "..", "models", "ffvo_small.safetensors"))
     a = ap.parse_args()
     src = ["--random"] if a.random else ["--data", a.data]
     common = ["--ckpt-dir", a.ckpt_dir, "--threads", str(a.threads), "--resume"] + src
-    run([PY, os.path.join(HERE, "train_stage_a.py"), "--steps", str(a.steps_a),
-         "--max-minutes", str(a.max_minutes_a)] + common)
+    if a.holdout:
+        common += ["--holdout"] + a.holdout
+    b_state = os.path.join(a.ckpt_dir, "stage_b_last.pt")
+    if a.accept_partial_a and os.path.isfile(b_state):
+        print(f"{b_state} exists: the stage-A backbone is final, skipping stage A", flush=True)
+    else:
+        run([PY, os.path.join(HERE, "train_stage_a.py"), "--steps", str(a.steps_a),
+             "--max-minutes", str(a.max_minutes_a)] + common, a.accept_partial_a)
     backbone = os.path.join(a.ckpt_dir, "pi3_small.safetensors")
     run([PY, os.path.join(HERE, "train_stage_b.py"), "--backbone", backbone, "--steps", str(a.steps_b),
          "--max-minutes", str(a.max_minutes_b)] + common)
@@ -58,9 +72,10 @@ def main():
         shutil.copyfile(final, tmp)
         os.replace(tmp, a.export)
         print(f"exported {a.export}", flush=True)
-    if a.val_data:
-        run([PY, os.path.join(HERE, "eval_pose.py"), "--model", final, "--data", a.val_data,
-             "--threads", str(a.threads), "--out", os.path.join(a.ckpt_dir, "eval.json")])
+    if a.val_data or (a.holdout and a.data):
+        ev = ["--data", a.val_data] if a.val_data else ["--data", a.data, "--sequences"] + a.holdout
+        run([PY, os.path.join(HERE, "eval_pose.py"), "--model", final, "--threads", str(a.threads),
+             "--out", os.path.join(a.ckpt_dir, "eval.json")] + ev)
 
 
 if __name__ == "__main__":
