@@ -1,9 +1,20 @@
-// Persistent pool: one generation counter wakes the workers; tasks are claimed with fetch_add.
-// Waiting spins for a short, bounded time and then sleeps on a condition variable, because on
-// two shared vCPUs a spinning waiter steals the slice its partner needs (spec/runtime.md 2.3).
+// Persistent pool. A run is published by bumping a generation counter; tasks are claimed with
+// fetch_add and the run is over when every TASK is done, not when every worker has checked in:
+// on these shared vCPUs a worker may sleep through a whole run (descheduled by the host), and
+// waiting for it to wake would stall the caller for milliseconds after the work is finished.
+//
+// Publishing safely without waiting for late workers: the generation is odd while the caller
+// rewrites the run's fields, and a worker announces itself in `inside` before it re-checks the
+// (even) generation it is about to drain (a Dekker-style handshake, all seq_cst). The caller
+// waits for `inside` to drain to zero before touching the fields, and a late worker that gets
+// in finds every task of its old run already claimed, so it leaves at once.
+//
+// Waiting spins for ~30 µs, then sleeps on a condition variable: pure spinning lost 25-70 %
+// on two shared vCPUs (spec/runtime.md 2.3), while a short spin catches back-to-back runs.
 #include "ffvo/runtime/thread_pool.h"
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdlib>
 #include <mutex>
@@ -25,7 +36,7 @@ int affinity_count() {
   unsigned h = std::thread::hardware_concurrency();
   return h ? int(h) : 1;
 }
-constexpr int kSpinIters = 2000;  // ~10-50 us of pause loops before sleeping
+
 inline void cpu_relax() {
 #if defined(__x86_64__)
   __builtin_ia32_pause();
@@ -33,15 +44,29 @@ inline void cpu_relax() {
   __asm__ volatile("yield");
 #endif
 }
+
+// Spins until pred() or the spin budget is spent; true when pred() held.
+template <class Pred>
+bool spin_until(Pred pred) {
+  constexpr auto kSpin = std::chrono::microseconds(30);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 0;; ++i) {
+    if (pred()) return true;
+    cpu_relax();
+    if ((i & 63) == 63 && std::chrono::steady_clock::now() - t0 > kSpin) return pred();
+  }
+}
 }  // namespace
 
 struct ThreadPool::Impl {
   std::vector<std::thread> workers;
   std::mutex mu;
   std::condition_variable cv_work, cv_done;
-  std::atomic<uint64_t> generation{0};
-  std::atomic<int64_t> next{0};
-  std::atomic<int> active{0};
+  std::atomic<uint64_t> generation{0};  // even: published run; odd: caller rewriting fields
+  std::atomic<int> inside{0};           // workers between the generation re-check and leaving
+  std::atomic<int64_t> next{0}, done{0};
+  int sleeping = 0;                     // workers waiting on cv_work (under mu)
+  bool waiting_done = false;            // caller waiting on cv_done (under mu)
   int64_t n_tasks = 0;
   TaskFn fn = nullptr;
   void* ctx = nullptr;
@@ -49,33 +74,40 @@ struct ThreadPool::Impl {
 
   void drain(int thread) {
     for (;;) {
-      int64_t t = next.fetch_add(1, std::memory_order_relaxed);
-      if (t >= n_tasks) break;
+      const int64_t t = next.fetch_add(1, std::memory_order_relaxed);
+      if (t >= n_tasks) return;
       fn(ctx, t, thread);
+      if (done.fetch_add(1, std::memory_order_acq_rel) + 1 == n_tasks && thread != 0) {
+        std::lock_guard<std::mutex> lk(mu);
+        if (waiting_done) cv_done.notify_one();
+      }
     }
   }
 
   void worker(int thread) {
     uint64_t seen = 0;
     for (;;) {
-      uint64_t g = 0;
-      for (int i = 0; i < kSpinIters; ++i) {
-        g = generation.load(std::memory_order_acquire);
-        if (g != seen) break;
-        cpu_relax();
-      }
-      if (g == seen) {
+      auto fresh = [&] {
+        const uint64_t g = generation.load(std::memory_order_seq_cst);
+        return g != seen && (g & 1) == 0;
+      };
+      if (!spin_until(fresh)) {
         std::unique_lock<std::mutex> lk(mu);
-        cv_work.wait(lk, [&] { return stop || generation.load() != seen; });
+        ++sleeping;
+        cv_work.wait(lk, [&] { return stop || fresh(); });
+        --sleeping;
         if (stop) return;
-        g = generation.load();
+      }
+      const uint64_t g = generation.load(std::memory_order_seq_cst);
+      if (g & 1) continue;
+      inside.fetch_add(1, std::memory_order_seq_cst);
+      if (generation.load(std::memory_order_seq_cst) != g) {  // a new run is being set up
+        inside.fetch_sub(1, std::memory_order_seq_cst);
+        continue;
       }
       seen = g;
       drain(thread);
-      if (active.fetch_sub(1, std::memory_order_acq_rel) == 1) {
-        std::lock_guard<std::mutex> lk(mu);
-        cv_done.notify_one();
-      }
+      inside.fetch_sub(1, std::memory_order_seq_cst);
     }
   }
 };
@@ -101,23 +133,30 @@ void ThreadPool::run(int64_t n_tasks, TaskFn fn, void* ctx) {
     return;
   }
   Impl& m = *impl_;
+  const uint64_t g = m.generation.load(std::memory_order_relaxed);  // even: only run() writes it
+  m.generation.store(g + 1, std::memory_order_seq_cst);
+  // Late workers leave at once; yield if one was descheduled inside its (empty) drain.
+  auto nobody_inside = [&] { return m.inside.load(std::memory_order_seq_cst) == 0; };
+  while (!spin_until(nobody_inside)) std::this_thread::yield();
+  m.n_tasks = n_tasks;
+  m.fn = fn;
+  m.ctx = ctx;
+  m.next.store(0, std::memory_order_relaxed);
+  m.done.store(0, std::memory_order_relaxed);
+  bool wake;
   {
     std::lock_guard<std::mutex> lk(m.mu);
-    m.n_tasks = n_tasks;
-    m.fn = fn;
-    m.ctx = ctx;
-    m.next.store(0, std::memory_order_relaxed);
-    m.active.store(n_threads_ - 1, std::memory_order_relaxed);
-    m.generation.fetch_add(1, std::memory_order_release);
+    m.generation.store(g + 2, std::memory_order_seq_cst);
+    wake = m.sleeping > 0;
   }
-  m.cv_work.notify_all();
+  if (wake) m.cv_work.notify_all();
   m.drain(0);
-  for (int i = 0; i < kSpinIters; ++i) {
-    if (m.active.load(std::memory_order_acquire) == 0) return;
-    cpu_relax();
-  }
+  auto finished = [&] { return m.done.load(std::memory_order_acquire) == n_tasks; };
+  if (spin_until(finished)) return;
   std::unique_lock<std::mutex> lk(m.mu);
-  m.cv_done.wait(lk, [&] { return m.active.load(std::memory_order_acquire) == 0; });
+  m.waiting_done = true;
+  m.cv_done.wait(lk, finished);
+  m.waiting_done = false;
 }
 
 ThreadPool& ThreadPool::global() {
