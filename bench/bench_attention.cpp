@@ -127,8 +127,29 @@ int main(int argc, char** argv) {
           [&] { layer_norm_quantize_rows(x.data(), d, m, d, g.data(), b.data(), 1e-6f, &qr, &pool); }, 0.3);
       gbs.push_back(bytes / s * 1e-9);
     }
-    const Stats st = stats_of(gbs);
-    std::printf("| layer_norm_quantize 8192x1024 | %d | %.1f | %.1f | GB/s | | |\n", t, st.min, st.median);
+    // Same-process bandwidth reference: one read-only pass over x (rows split as above), the
+    // ceiling a one-pass memory-bound kernel could reach at this moment.
+    std::vector<double> sums(static_cast<size_t>(m));
+    std::vector<double> rd;
+    for (int r = 0; r < reps; ++r) {
+      const double s = time_per_call([&] {
+        pool.parallel_for(m / 64, [&](int64_t task, int) {
+          for (int64_t row = task * 64; row < task * 64 + 64; ++row) {
+            const float* xr = x.data() + row * d;
+            float acc[16] = {0};
+            for (int64_t j = 0; j < d; j += 16)
+              for (int u = 0; u < 16; ++u) acc[u] += xr[j + u];
+            double tot = 0;
+            for (float v : acc) tot += v;
+            sums[size_t(row)] = tot;
+          }
+        });
+      }, 0.3);
+      rd.push_back(double(m) * double(d) * 4 / s * 1e-9);
+    }
+    const Stats st = stats_of(gbs), rs = stats_of(rd);
+    std::printf("| layer_norm_quantize 8192x1024 | %d | %.1f | %.1f | GB/s | read-only pass %.1f | %.1f %% |\n",
+                t, st.min, st.median, rs.median, 100.0 * st.median / rs.median);
     std::fflush(stdout);
   }
   return 0;
