@@ -7,6 +7,8 @@
 //
 // q, k and v are column slices of one qkv buffer with row stride --ld (3072 = a 16-head
 // model's fused qkv output), as the model calls it.
+#include <time.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -36,6 +38,43 @@ std::vector<int> parse_ints(const std::string& s) {
     i = j + 1;
   }
   return v;
+}
+
+double cpu_now_s() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+// Wall and process-CPU seconds per call (after a warm-up call), over >= min_seconds of wall.
+// On this shared host the wall clock includes the time slices neighbours take; CPU seconds do
+// not, so FLOP per CPU-second (against the peak loop's FLOP per CPU-second) is the steadier
+// efficiency figure. Pool threads that spin while waiting count as CPU time (a fair charge).
+struct Timing { double wall, cpu; };
+template <class F>
+Timing time_call(F&& fn, double min_seconds) {
+  fn();
+  int64_t calls = 0;
+  const double w0 = now_s(), c0 = cpu_now_s();
+  double w = w0;
+  do {
+    fn();
+    ++calls;
+    w = now_s();
+  } while (w - w0 < min_seconds);
+  return {(w - w0) / double(calls), (cpu_now_s() - c0) / double(calls)};
+}
+
+// Single-thread peak in G(FL)OP per CPU-second.
+double peak_per_cpu_second(PeakKind k) {
+  int64_t iters = 1 << 16;
+  for (;;) {
+    const double c0 = cpu_now_s();
+    const double ops = peak_run_once(k, iters);
+    const double dc = cpu_now_s() - c0;
+    if (dc > 0.1) return ops / dc * 1e-9;
+    iters *= 2;
+  }
 }
 
 }  // namespace
@@ -90,8 +129,10 @@ int main(int argc, char** argv) {
   a.scale = 0.125f;
   const double flops = attention_flops(a);
 
-  std::printf("\n| test | threads | min | median | unit | peak (median) | %% of peak (median) |\n");
-  std::printf("|---|---|---|---|---|---|---|\n");
+  std::printf("\nwall: GFLOP/s by the wall clock, peak = the register loop on the same number of threads;\n"
+              "cpu: GFLOP per CPU-second (per busy core), peak = one thread's loop per CPU-second.\n");
+  std::printf("\n| test | threads | wall min | wall median | wall peak | wall %% | cpu median | cpu peak | cpu %% |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
   for (int t : threads) {
     ThreadPool pool(t);
     for (AttnPrecision p : {AttnPrecision::F32, AttnPrecision::BF16}) {
@@ -99,17 +140,19 @@ int main(int argc, char** argv) {
       if (!only.empty() && only != (p == AttnPrecision::F32 ? "f32" : "bf16")) continue;
       a.precision = p;
       const PeakKind pk = p == AttnPrecision::F32 ? PeakKind::Fma32 : PeakKind::Bf16;
-      std::vector<double> gf, peaks;
-      attention(a, &pool);  // warm-up
-      for (int r = 0; r < reps; ++r) {
+      std::vector<double> gf, gc, peaks, cpeaks;
+      for (int r = 0; r < reps; ++r) {  // peak and kernel interleaved, rep by rep
         peaks.push_back(measure_peak(pk, t, 0.2));
-        const double s = time_per_call([&] { attention(a, &pool); }, 0.3);
-        gf.push_back(flops / s * 1e-9);
+        cpeaks.push_back(peak_per_cpu_second(pk));
+        const Timing tm = time_call([&] { attention(a, &pool); }, 0.3);
+        gf.push_back(flops / tm.wall * 1e-9);
+        gc.push_back(flops / tm.cpu * 1e-9);
       }
-      const Stats g = stats_of(gf), pkst = stats_of(peaks);
-      std::printf("| attention %s %lldx%lld hd64 heads %d | %d | %.1f | %.1f | GFLOP/s | %.1f | %.1f %% |\n",
+      const Stats g = stats_of(gf), c = stats_of(gc), pw = stats_of(peaks), pc = stats_of(cpeaks);
+      std::printf("| attention %s %lldx%lld hd64 heads %d | %d | %.1f | %.1f | %.1f | %.1f %% | %.1f | %.1f | %.1f %% |\n",
                   p == AttnPrecision::F32 ? "f32" : "bf16", (long long)n, (long long)n, heads, t,
-                  g.min, g.median, pkst.median, 100.0 * g.median / pkst.median);
+                  g.min, g.median, pw.median, 100.0 * g.median / pw.median, c.median, pc.median,
+                  100.0 * c.median / pc.median);
       std::fflush(stdout);
     }
     // LayerNorm -> quantize, 8192 x 1024 (bytes: f32 in + u8 out + per-row scale/zero).
@@ -121,18 +164,19 @@ int main(int argc, char** argv) {
     std::vector<int32_t> zp(static_cast<size_t>(m));
     QuantizedRows qr{q.data(), sc.data(), zp.data(), m, d, kp, kp};
     const double bytes = double(m) * (double(d) * 4 + double(kp) + 8);
-    std::vector<double> gbs;
+    std::vector<double> gbs, gbc;
     for (int r = 0; r < reps; ++r) {
-      const double s = time_per_call(
+      const Timing tm = time_call(
           [&] { layer_norm_quantize_rows(x.data(), d, m, d, g.data(), b.data(), 1e-6f, &qr, &pool); }, 0.3);
-      gbs.push_back(bytes / s * 1e-9);
+      gbs.push_back(bytes / tm.wall * 1e-9);
+      gbc.push_back(bytes / tm.cpu * 1e-9);
     }
     // Same-process bandwidth reference: one read-only pass over x (rows split as above), the
     // ceiling a one-pass memory-bound kernel could reach at this moment.
     std::vector<double> sums(static_cast<size_t>(m));
-    std::vector<double> rd;
+    std::vector<double> rd, rdc;
     for (int r = 0; r < reps; ++r) {
-      const double s = time_per_call([&] {
+      const Timing tm = time_call([&] {
         pool.parallel_for(m / 64, [&](int64_t task, int) {
           for (int64_t row = task * 64; row < task * 64 + 64; ++row) {
             const float* xr = x.data() + row * d;
@@ -145,11 +189,13 @@ int main(int argc, char** argv) {
           }
         });
       }, 0.3);
-      rd.push_back(double(m) * double(d) * 4 / s * 1e-9);
+      rd.push_back(double(m) * double(d) * 4 / tm.wall * 1e-9);
+      rdc.push_back(double(m) * double(d) * 4 / tm.cpu * 1e-9);
     }
-    const Stats st = stats_of(gbs), rs = stats_of(rd);
-    std::printf("| layer_norm_quantize 8192x1024 | %d | %.1f | %.1f | GB/s | read-only pass %.1f | %.1f %% |\n",
-                t, st.min, st.median, rs.median, 100.0 * st.median / rs.median);
+    const Stats st = stats_of(gbs), sc2 = stats_of(gbc), rs = stats_of(rd), rc = stats_of(rdc);
+    std::printf("| layer_norm_quantize 8192x1024, GB/s (peak = read-only pass) | %d | %.1f | %.1f | %.1f | %.1f %% | %.1f | %.1f | %.1f %% |\n",
+                t, st.min, st.median, rs.median, 100.0 * st.median / rs.median, sc2.median, rc.median,
+                100.0 * sc2.median / rc.median);
     std::fflush(stdout);
   }
   return 0;
