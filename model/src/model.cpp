@@ -3,6 +3,7 @@
 #include "ffvo/model/model.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 
@@ -20,6 +21,10 @@ void emit(const RunOptions& ro, const std::string& name, int frame, const float*
 
 // Linear head output [P][ch*p*p] -> pixels [H][W][ch]: element ch*p*p + i*p + j of patch (r, c)
 // is channel ch at pixel (p*r + i, p*c + j) (spec/pi3.md 5.2).
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
 void pixel_shuffle(const float* raw, int h, int w, int p, int ch, float* out) {
   const int W = w * p;
   for (int r = 0; r < h; ++r)
@@ -277,6 +282,7 @@ ChunkOutput Model::run(const float* frames, int t, int height, int width, const 
   out.pooled_features.assign(size_t(t) * size_t(out.pooled_dim), 0.0f);
   if (has_pi3_camera()) out.pi3_poses.resize(size_t(t));
 
+  const double t0 = now_s();
   arena_.reset();
   const int64_t ld = 2 * c.dec_dim;
   float* feat = arena_.alloc_n<float>(size_t(t * g.s * ld));
@@ -292,9 +298,13 @@ ChunkOutput Model::run(const float* frames, int t, int height, int width, const 
     // The residual stream of the decoder lives in the right half of the features.
     encode_frame(frames + f * img_size, g, feat + f * g.s * ld + c.dec_dim, fro);
   }
+  const double t1 = now_s();
   run_decoder(feat, g, ro);
+  const double t2 = now_s();
   run_heads(feat, g, &out, ro);
+  const double t3 = now_s();
   if (cfg.has_pose_decoder) out.poses = pose_decoder(feat, ld, g, &out, ro);
+  const double t4 = now_s();
 
   const std::vector<Pose>& world = (out.poses.empty() || ro.world_from_pi3) ? out.pi3_poses
                                                                              : out.poses;
@@ -308,6 +318,13 @@ ChunkOutput Model::run(const float* frames, int t, int height, int width, const 
   arena_.reset();
   arena_.consolidate();
   ctx_.observer = nullptr;
+  if (ro.times) {
+    ro.times->encoder = t1 - t0;
+    ro.times->decoder = t2 - t1;
+    ro.times->heads = t3 - t2;
+    ro.times->pose_decoder = t4 - t3;
+    ro.times->total = now_s() - t0;
+  }
   return out;
 }
 

@@ -35,7 +35,13 @@ struct ModelOptions {
 using StageHook = std::function<void(const std::string& stage, int frame, const float* data,
                                      int64_t rows, int64_t cols, int64_t ld)>;
 
+// Wall time of the parts of one run() (seconds), for benchmarks.
+struct StageTimes {
+  double encoder = 0, decoder = 0, heads = 0, pose_decoder = 0, total = 0;
+};
+
 struct RunOptions {
+  StageTimes* times = nullptr;
   const StageHook* hook = nullptr;
   const LinearObserver* observer = nullptr;  // sees every GEMM (sensitivity report)
   bool world_from_pi3 = false;  // world points from pi3's camera head even when FFVO poses exist
