@@ -1,0 +1,98 @@
+// The long-horizon back end: chunks arrive one at a time (streaming), each is aligned to the
+// previous one as it arrives (only that one chunk is held in memory, so memory stays bounded for
+// drives of any length: per frame only a pose, its chunk and its feature vector are kept), and
+// finish() detects loops, verifies them on the network's re-run, solves the Sim(3) pose graph and
+// yields the final per-frame poses and per-chunk Sim(3) transforms (for the fused cloud, map/).
+#pragma once
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "ffvo/postopt/chunk_align.h"
+#include "ffvo/postopt/loop_closure.h"
+#include "ffvo/postopt/loop_detect.h"
+#include "ffvo/postopt/pose_graph.h"
+#include "ffvo/postopt/trajectory_io.h"
+#include "ffvo/runtime/json.h"
+
+namespace ffvo::postopt {
+
+struct PostoptOptions {
+  AlignOptions align;
+  LoopDetectOptions detect;
+  LoopVerifyOptions verify;
+  PoseGraphOptions graph;
+  bool loops = true;
+  double sigma_per_residual = 0.3;  // edge sigma = this x alignment rel_rmse (>= sigma_floor)
+  double sigma_floor = 1e-4;
+};
+
+struct LoopRecord {
+  LoopCandidate cand;
+  int chunk_a = -1, chunk_b = -1;
+  std::string verdict;        // "accepted", "rejected: ...", "skipped: ..."
+  double cross = -1, correction_rel = 0, inlier_a = 0, inlier_b = 0;
+  int edge = -1;              // index in the pose graph's edge list
+  bool injected = false;      // candidate came from add_loop_candidates
+};
+
+struct PostoptReport {
+  size_t n_chunks = 0, n_frames = 0;
+  std::vector<AlignResult> sequential;  // chunk k-1 <- chunk k, index k-1
+  std::vector<LoopRecord> loops;
+  PoseGraphReport graph;
+  double seconds_align = 0, seconds_loops = 0, seconds_graph = 0;
+  Json to_json() const;
+};
+
+class PostOptimizer {
+ public:
+  // loader(id) returns sequential chunk `id` with all parts (used again for loop constraints).
+  using ChunkLoader = std::function<ChunkData(int64_t id)>;
+  // Called from add_chunk with frames whose pose will not change before finish() (odometry).
+  using FinalFrames = std::function<void(const std::vector<int64_t>& frames, const std::vector<Eigen::Isometry3d>& poses)>;
+
+  PostOptimizer(PostoptOptions opt, ChunkLoader loader, LoopRunner runner);
+  void on_final_frames(FinalFrames f) { final_frames_ = std::move(f); }
+
+  // Chunks must come in id order 0, 1, 2, ... and share frames with their predecessor.
+  void add_chunk(const ChunkData& c);
+  // Extra candidates (tests and the validation's injected false loops); verified like any other.
+  void add_loop_candidates(const std::vector<LoopCandidate>& c);
+  // Loops + pose graph; callable once after the last chunk.
+  const PostoptReport& finish();
+
+  Trajectory frame_poses() const;                 // frames 0..n-1, camera-to-world
+  Trajectory odometry_poses() const;              // the same from the chained alignments only
+  const std::vector<Sim3>& chunk_to_world() const { return nodes_; }
+  const PostoptReport& report() const { return report_; }
+
+ private:
+  struct Node {
+    int64_t id;
+    std::vector<int64_t> frames;
+    std::vector<Eigen::Isometry3d> poses;
+    double length;           // extent, chunk units
+    Eigen::Vector3d centre;  // camera centroid, chunk units
+  };
+  int owner_of(int64_t frame) const;
+  Trajectory poses_with(const std::vector<Sim3>& T) const;
+  void close_loops();
+
+  PostoptOptions opt_;
+  ChunkLoader loader_;
+  LoopRunner runner_;
+  FinalFrames final_frames_;
+  std::vector<Node> chunks_;
+  std::vector<Sim3> odom_, nodes_;
+  std::vector<PoseGraphEdge> edges_;
+  std::vector<int> owner_;            // frame -> chunk whose centre is nearest
+  std::vector<float> features_;       // frame x dim (owner chunk's)
+  int dim_ = 0;
+  ChunkData prev_;
+  std::vector<LoopCandidate> extra_;
+  PostoptReport report_;
+  bool finished_ = false;
+};
+
+}  // namespace ffvo::postopt
