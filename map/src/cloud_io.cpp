@@ -35,6 +35,21 @@ std::string checked_extension(const std::string& path) {
   return e;
 }
 
+// The vertex count a PLY header declares, or -1 when the header cannot be read; Open3D reports
+// an empty PLY only as a failed read, which would hide the real problem.
+long ply_vertex_count(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return -1;
+  char line[256];
+  long n = -1;
+  for (int k = 0; k < 64 && std::fgets(line, sizeof line, f); ++k) {
+    if (std::sscanf(line, "element vertex %ld", &n) == 1) break;
+    if (std::strncmp(line, "end_header", 10) == 0) break;
+  }
+  std::fclose(f);
+  return n;
+}
+
 }  // namespace
 
 void write_cloud(const std::string& path, const Cloud& c) {
@@ -65,8 +80,9 @@ void write_cloud(const std::string& path, const Cloud& c) {
 }
 
 Cloud read_cloud(const std::string& path) {
-  checked_extension(path);
+  const std::string ext = checked_extension(path);
   if (access(path.c_str(), R_OK) != 0) throw file_error(path, std::strerror(errno));
+  if (ext == "ply" && ply_vertex_count(path) == 0) throw file_error(path, "the cloud has no points");
   open3d::t::geometry::PointCloud pc;
   if (!open3d::t::io::ReadPointCloud(path, pc, {}) || !pc.HasPointPositions())
     throw file_error(path, "Open3D could not read a point cloud from it");

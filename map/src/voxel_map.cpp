@@ -1,7 +1,7 @@
-// The grid is an open-addressing hash table (linear probing, power-of-two capacity, at most half
+// The grid is an open-addressing hash table (linear probing, power-of-two capacity, at most 3/4
 // full) from packed voxel coordinates to an index into fixed-size blocks of voxel records.
 // Blocks never move, so growth costs one table rehash (12 bytes a slot), never a copy of the
-// voxels; a voxel costs 36 bytes plus 24-48 bytes of table.
+// voxels; a voxel costs 36 bytes plus 16-32 bytes of table.
 #include "ffvo/map/voxel_map.h"
 
 #include <Eigen/Geometry>
@@ -67,7 +67,7 @@ struct VoxelMap::Table {
   // The voxel for `key`, created (zeroed) when new.
   Voxel& find_or_insert(uint64_t key) {
     if (keys.empty()) rehash(1 << 16);
-    if ((count + 1) * 2 > keys.size()) rehash(keys.size() * 2);
+    if ((count + 1) * 4 > keys.size() * 3) rehash(keys.size() * 2);
     const size_t mask = keys.size() - 1;
     size_t h = mix(key) & mask;
     while (keys[h] != kEmpty) {

@@ -166,3 +166,27 @@ TEST(Fusion, BadInputIsAClearError) {
   PointMapView empty;
   EXPECT_THROW(map.add_frame(empty), ffvo::Error);
 }
+
+TEST(StreetWorld, FramesSeeTheRoadAndTheFacadesOfOneStaticStreet) {
+  std::vector<Eigen::Vector3d> path;
+  for (int i = 0; i <= 100; ++i) path.emplace_back(i * 1.0, 0.0, 1.5);  // camera_pose's height
+  const StreetWorld world(path, Eigen::Vector3d::UnitZ());
+  EXPECT_EQ(world.panel_count(), 20u);  // 10 panels of 10 m a side
+  const Pinhole cam{96, 48, 60, 60, 48, 24};
+  size_t road = 0, wall = 0;
+  for (int f : {10, 40}) {
+    const PointMap m = world.render(cam, camera_pose(f, 0.0), f);
+    const Cloud c = frame_world_cloud(m.view());
+    ASSERT_GT(c.size(), 1000u);
+    for (const Eigen::Vector3f& p : c.positions) {
+      // The road is 1.65 m below the camera; facades stand on it, 12 m high, 9 m to the sides.
+      const bool on_road = std::abs(p.z() + 0.15f) < 1e-3;
+      const bool on_wall = std::abs(std::abs(p.y()) - 9.0f) < 1e-3 && p.z() >= -0.151f && p.z() <= 11.851f;
+      ASSERT_TRUE(on_road || on_wall) << p.transpose();
+      road += on_road;
+      wall += on_wall;
+    }
+  }
+  EXPECT_GT(road, 1000u);
+  EXPECT_GT(wall, 1000u);
+}

@@ -3,7 +3,8 @@
 //
 // Inputs: --cloud (PLY/PCD), --traj / --gt (KITTI, TUM or EuRoC through postopt's readers), or
 // a synthetic cloud along the trajectory: --synth-points N (a street sampled directly) or
-// --synth-stream (per-frame corridor depth maps fused through map::VoxelMap, chunk by chunk:
+// --synth-stream (per-frame point maps ray cast in a static map::StreetWorld, fused through
+// map::VoxelMap chunk by chunk:
 // the streaming-memory measurement).
 #include <sys/resource.h>
 
@@ -83,7 +84,7 @@ viewer::Vec3 parse_vec3(const std::string& s, const std::string& flag) {
 
 // Fuses corridor point maps (map::corridor_point_map) rendered from every pose, `chunk` frames
 // at a time, and reports what the stream cost.
-map::Cloud fuse_synthetic_stream(const TrajectoryArrays& traj, const Args& a) {
+map::Cloud fuse_synthetic_stream(const TrajectoryArrays& traj, const viewer::Vec3& up, const Args& a) {
   map::Pinhole cam;
   cam.width = a.i("synth-width");
   cam.height = a.i("synth-height");
@@ -103,11 +104,14 @@ map::Cloud fuse_synthetic_stream(const TrajectoryArrays& traj, const Args& a) {
   if (!export_dir.empty()) make_dirs(export_dir);
   const auto t0 = Clock::now();
   const size_t n = traj.poses.size();
+  std::vector<Eigen::Vector3d> path;
+  for (size_t i = 0; i < n; ++i) path.push_back(traj.poses[i].topRightCorner<3, 1>());
+  const map::StreetWorld world(path, Eigen::Vector3d(up.x, up.y, up.z));
   std::vector<map::PointMap> frames;
   for (size_t start = 0; start < n; start += size_t(chunk)) {
     frames.clear();
     for (size_t i = start; i < std::min(n, start + size_t(chunk)); ++i)
-      frames.push_back(map::corridor_point_map(cam, traj.poses[i], int32_t(i)));
+      frames.push_back(world.render(cam, traj.poses[i], int32_t(i)));
     std::vector<map::PointMapView> views;
     for (const map::PointMap& f : frames) views.push_back(f.view());
     fused.add_chunk(views);
@@ -142,7 +146,7 @@ void add_options(Args& a, bool window) {
       .option("traj-format", "auto", "auto, kitti, tum or euroc (for --traj and --gt)")
       .option("scale-traj", "1", "multiply trajectory positions by this (synthetic runs)")
       .option("synth-points", "", "synthesize a street cloud of N points along the first trajectory")
-      .flag("synth-stream", "fuse synthetic corridor point maps along the first trajectory")
+      .flag("synth-stream", "fuse point maps ray cast in a synthetic street along the first trajectory")
       .option("synth-width", "518", "synthetic point-map width")
       .option("synth-height", "154", "synthetic point-map height")
       .option("chunk", "32", "frames per fusion chunk")
@@ -220,7 +224,7 @@ int render_or_view(int argc, char** argv, bool window) {
   } else if (a.has("synth-points") || a.has("synth-stream")) {
     if (first.poses.empty()) throw Error("--synth-points/--synth-stream need --traj or --gt");
     if (a.has("synth-stream")) {
-      cloud = fuse_synthetic_stream(first, a);
+      cloud = fuse_synthetic_stream(first, up, a);
     } else {
       const long long n = std::stoll(a.str("synth-points"));
       if (n < 1) throw Error("--synth-points must be positive");

@@ -38,12 +38,30 @@ struct Scene {
 PointMap render_point_map(const Scene& scene, const Pinhole& cam, const Eigen::Matrix4d& pose,
                           int32_t frame, float hit_logit = 4.0f);
 
-// A driving corridor seen from each pose of a trajectory: a road plane `camera_height` below
-// the camera and two facades `half_width` to either side, in the camera's own frame (so the
-// corridor follows every turn), coloured by a texture of the world position so that frames
-// agree where they overlap. Confidence falls with depth like a network's would.
-PointMap corridor_point_map(const Pinhole& cam, const Eigen::Matrix4d& pose, int32_t frame,
-                            double camera_height = 1.65, double half_width = 9.0,
-                            double facade_height = 12.0, double max_range = 60.0);
+// A static street along a trajectory, the same for every frame (as a real scene is): facades
+// `half_width` to either side of the path, split into `segment`-long wall panels (panels that
+// would stand within 8 m of any part of the path, e.g. across a crossing the drive passes
+// again, are left out), and a level road `camera_height` below each camera. Frames are ray
+// cast from any pose; confidence falls with depth as a network's does (logit 4 - depth / 8).
+class StreetWorld {
+ public:
+  // Throws ffvo::Error when the path has fewer than two distinct positions or up is zero.
+  StreetWorld(const std::vector<Eigen::Vector3d>& path, const Eigen::Vector3d& up,
+              double half_width = 9.0, double facade_height = 12.0, double segment = 10.0);
+  PointMap render(const Pinhole& cam, const Eigen::Matrix4d& pose, int32_t frame,
+                  double camera_height = 1.65, double max_range = 40.0) const;
+  size_t panel_count() const { return panels_.size(); }
+
+ private:
+  struct Panel {
+    Eigen::Vector3d p0, p1, normal;  // bottom edge, unit normal
+  };
+  std::vector<Panel> panels_;
+  std::vector<std::vector<uint32_t>> cells_;  // panel indices by ground cell
+  Eigen::Vector3d up_, e1_, e2_;
+  double facade_height_, cell_;
+  int64_t nx_ = 0, ny_ = 0;
+  double ox_ = 0, oy_ = 0;
+};
 
 }  // namespace ffvo::map
