@@ -60,8 +60,9 @@ void quantize_rows_ops(const float* x, int64_t ldx, int64_t m, int64_t n, Quanti
                        ThreadPool* pool = nullptr);
 
 // ---- activations ---------------------------------------------------------------------------
-// GELU, exact erf form: 0.5 x (1 + erf(x / sqrt 2)); the vector erf is accurate to ~1e-7
-// relative. In place over rows of n values.
+// GELU, exact erf form: 0.5 x (1 + erf(x / sqrt 2)), in place over rows of n values. AVX-512:
+// error <= 1.1e-7 |x|, and <= 4e-7 relative in the negative tail where GELU is tiny (measured in
+// tests/runtime/test_ops.cpp); the generic level evaluates erfc in double.
 void gelu_rows(float* x, int64_t ldx, int64_t m, int64_t n, ThreadPool* pool = nullptr);
 void relu_rows(float* x, int64_t ldx, int64_t m, int64_t n, ThreadPool* pool = nullptr);
 // Contiguous conveniences.
