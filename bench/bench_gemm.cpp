@@ -6,7 +6,8 @@
 //              [--shapes 412x3072x1024,...]
 //
 // Output: one markdown table row per (shape, threads, type, implementation) with min and
-// median G(FL)OP/s over the repetitions and the median as % of the in-process peak.
+// median G(FL)OP/s over the repetitions, and the median over repetitions of (rate / the peak
+// measured immediately before that repetition).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -14,6 +15,7 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "bench_util.h"
@@ -57,9 +59,11 @@ PeakKind peak_kind(Type t) {
 
 // One implementation under test: a name and a call that runs the whole GEMM once.
 struct Impl {
+  Impl(std::string n, std::function<void()> f) : name(std::move(n)), run(std::move(f)) {}
   std::string name;
   std::function<void()> run;
   std::vector<double> seconds;
+  std::vector<double> of_peak;  // rate / the peak measured just before it, per repetition
 };
 
 #if FFVO_HAVE_DNNL
@@ -134,9 +138,9 @@ void bench_block(Type type, const Shape& s, ThreadPool* pool, int threads, int r
   std::vector<Impl> impls;
   if (type == Type::Int8) {
     impls.push_back({std::string("ffvo ") + gemm_kernel_name(wt),
-                     [&] { linear_q(rows, packed, c.data(), s.n, Epilogue{}, pool); }, {}});
+                     [&] { linear_q(rows, packed, c.data(), s.n, Epilogue{}, pool); });
     impls.push_back({"ffvo linear() incl. quantize",
-                     [&] { linear(a.data(), s.k, s.m, packed, c.data(), s.n, Epilogue{}, pool); }, {}});
+                     [&] { linear(a.data(), s.k, s.m, packed, c.data(), s.n, Epilogue{}, pool); });
   } else if (type == Type::Bf16 && active_isa() >= Isa::Bf16) {
     // Both BF16 paths on the same packed weights: vdpbf16ps, and widened weights with FMA.
     for (Bf16Path path : {Bf16Path::Dot, Bf16Path::Widen}) {
@@ -144,12 +148,12 @@ void bench_block(Type type, const Shape& s, ThreadPool* pool, int threads, int r
       impls.push_back({std::string("ffvo ") + gemm_kernel_name(wt), [&, path] {
                          set_bf16_path(path);
                          linear(a.data(), s.k, s.m, packed, c.data(), s.n, Epilogue{}, pool);
-                       }, {}});
+                       });
     }
     set_bf16_path(Bf16Path::Auto);
   } else {
     impls.push_back({std::string("ffvo ") + gemm_kernel_name(wt),
-                     [&] { linear(a.data(), s.k, s.m, packed, c.data(), s.n, Epilogue{}, pool); }, {}});
+                     [&] { linear(a.data(), s.k, s.m, packed, c.data(), s.n, Epilogue{}, pool); });
   }
 #if FFVO_HAVE_DNNL
   std::unique_ptr<DnnlGemm> dnnl_gemm;
@@ -165,7 +169,7 @@ void bench_block(Type type, const Shape& s, ThreadPool* pool, int threads, int r
       asrc = qdense.data();
     }
     dnnl_gemm.reset(new DnnlGemm(type, s, asrc, wsrc));
-    impls.push_back({"oneDNN " + dnnl_gemm->impl, [&] { dnnl_gemm->run(); }, {}});
+    impls.push_back({"oneDNN " + dnnl_gemm->impl, [&] { dnnl_gemm->run(); });
   } catch (const std::exception& e) {
     std::printf("<!-- oneDNN %s unavailable: %s -->\n", type_name(type), e.what());
   }
@@ -175,21 +179,28 @@ void bench_block(Type type, const Shape& s, ThreadPool* pool, int threads, int r
     impls.push_back({std::string("OpenBLAS sgemm (") + openblas_core_name() + ")", [&] {
                        cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, int(s.m), int(s.n), int(s.k), 1.0f,
                                    a.data(), int(s.k), w32.data(), int(s.k), 0.0f, c.data(), int(s.n));
-                     }, {}});
+                     });
   }
 #endif
-  const double peak_before = measure_peak(peak_kind(type), threads, 0.15);
-  for (int r = 0; r < reps; ++r)
-    for (Impl& im : impls) im.seconds.push_back(time_per_call(im.run, seconds));
-  const double peak_after = measure_peak(peak_kind(type), threads, 0.15);
-  const double peak = 0.5 * (peak_before + peak_after);
+  // The peak is re-measured right before every timed call, because the host's share of the
+  // core changes within seconds; each call is scored against its own neighbouring peak.
   const double ops = 2.0 * double(s.m) * double(s.n) * double(s.k);
+  std::vector<double> peaks;
+  for (int r = 0; r < reps; ++r)
+    for (Impl& im : impls) {
+      const double pk = measure_peak(peak_kind(type), threads, 0.05);
+      peaks.push_back(pk);
+      const double t = time_per_call(im.run, seconds);
+      im.seconds.push_back(t);
+      im.of_peak.push_back(ops / t * 1e-9 / pk);
+    }
+  const Stats ps = stats_of(peaks);
   for (const Impl& im : impls) {
-    const Stats st = stats_of(im.seconds);
+    const Stats st = stats_of(im.seconds), pct = stats_of(im.of_peak);
     const double best = ops / st.min * 1e-9, med = ops / st.median * 1e-9;
-    std::printf("| %lldx%lldx%lld | %d | %s | %s | %.0f / %.0f | %.0f %% | %.0f / %.0f |\n", (long long)s.m,
+    std::printf("| %lldx%lldx%lld | %d | %s | %s | %.0f / %.0f | %.0f %% | %.0f |\n", (long long)s.m,
                 (long long)s.n, (long long)s.k, threads, type_name(type), im.name.c_str(), best, med,
-                100.0 * med / peak, peak_before, peak_after);
+                100.0 * pct.median, ps.median);
     std::fflush(stdout);
   }
 }
@@ -234,7 +245,7 @@ int main(int argc, char** argv) {
   }
   std::printf("# bench_gemm: cpu %s, isa %s, reps %d, >= %.2f s per repetition\n", cpu_features().brand.c_str(),
               isa_name(active_isa()), reps, seconds);
-  std::printf("| M×N×K | threads | type | implementation | min / median G(FL)OP/s | median %% of peak | peak before / after |\n");
+  std::printf("| M×N×K | threads | type | implementation | min / median G(FL)OP/s | median %% of peak | median peak |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
   for (int th : threads) {
     ThreadPool pool(th);

@@ -7,39 +7,12 @@
 #endif
 #include <immintrin.h>
 
+#include "gemm_asm_avx512.h"
 #include "gemm_epilogue_avx512.h"
 
 namespace ffvo {
 namespace gemm_detail {
 namespace {
-
-template <int MR>
-void tile(const uint16_t* a, int64_t lda, const uint8_t* wp, int64_t pairs, float* y, bool first) {
-  __m512 acc[MR][4];
-#pragma GCC unroll 6
-  for (int r = 0; r < MR; ++r)
-#pragma GCC unroll 4
-    for (int j = 0; j < 4; ++j) acc[r][j] = first ? _mm512_setzero_ps() : _mm512_load_ps(y + r * 64 + 16 * j);
-  const __m512i* wv = reinterpret_cast<const __m512i*>(wp);
-  for (int64_t q = 0; q < pairs; ++q, wv += 4) {
-    const __m512bh b0 = (__m512bh)_mm512_load_si512(wv), b1 = (__m512bh)_mm512_load_si512(wv + 1);
-    const __m512bh b2 = (__m512bh)_mm512_load_si512(wv + 2), b3 = (__m512bh)_mm512_load_si512(wv + 3);
-#pragma GCC unroll 6
-    for (int r = 0; r < MR; ++r) {
-      int32_t a2;
-      __builtin_memcpy(&a2, a + r * lda + 2 * q, 4);
-      const __m512bh av = (__m512bh)_mm512_set1_epi32(a2);
-      acc[r][0] = _mm512_dpbf16_ps(acc[r][0], av, b0);
-      acc[r][1] = _mm512_dpbf16_ps(acc[r][1], av, b1);
-      acc[r][2] = _mm512_dpbf16_ps(acc[r][2], av, b2);
-      acc[r][3] = _mm512_dpbf16_ps(acc[r][3], av, b3);
-    }
-  }
-#pragma GCC unroll 6
-  for (int r = 0; r < MR; ++r)
-#pragma GCC unroll 4
-    for (int j = 0; j < 4; ++j) _mm512_store_ps(y + r * 64 + 16 * j, acc[r][j]);
-}
 
 void panel(const GemmArgs& g, int64_t p, int64_t m0, int64_t m1) {
   const uint8_t* pan = g.w + size_t(p) * g.panel_bytes;
@@ -52,16 +25,9 @@ void panel(const GemmArgs& g, int64_t p, int64_t m0, int64_t m1) {
   run_k_blocked<float>(
       m0, m1, pairs, 128,
       [&](int64_t m, int mr, int64_t pb, int64_t pc, float* y, bool first) {
-        const uint16_t* am = a + m * g.lda + 2 * pb;
-        const uint8_t* wb = wp + pb * 256;
-        switch (mr) {
-          case 6: tile<6>(am, g.lda, wb, pc, y, first); break;
-          case 5: tile<5>(am, g.lda, wb, pc, y, first); break;
-          case 4: tile<4>(am, g.lda, wb, pc, y, first); break;
-          case 3: tile<3>(am, g.lda, wb, pc, y, first); break;
-          case 2: tile<2>(am, g.lda, wb, pc, y, first); break;
-          default: tile<1>(am, g.lda, wb, pc, y, first); break;
-        }
+        const uint8_t* rows[6];
+        tile_rows(a + m * g.lda + 2 * pb, g.lda * 2, mr, rows);
+        tile_asm_bf16dot(rows, wp + pb * 256, pc, y, first);
       },
       [&](int64_t m, int mr, float* y) { epilogue_tile_avx512(g, m, mr, n0, cols, bias, y); });
 }

@@ -96,7 +96,7 @@ static inline void epilogue_tile_avx512(const GemmArgs& g, int64_t m0, int rows,
 template <class T, class Tile, class Finish>
 static inline void run_k_blocked(int64_t m0, int64_t m1, int64_t k_steps, int64_t kc_block,
                                  Tile tile, Finish finish) {
-  alignas(64) T acc[kTaskRowsMax * 64];
+  alignas(64) T acc[(kTaskRowsMax + 6) * 64];  // + 6: a short last tile computes 6 rows
   for (int64_t r0 = m0; r0 < m1; r0 += kTaskRowsMax) {
     const int64_t r1 = r0 + kTaskRowsMax < m1 ? r0 + kTaskRowsMax : m1;
     for (int64_t kb = 0; kb < k_steps; kb += kc_block) {

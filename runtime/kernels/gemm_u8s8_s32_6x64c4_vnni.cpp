@@ -7,40 +7,12 @@
 #endif
 #include <immintrin.h>
 
+#include "gemm_asm_avx512.h"
 #include "gemm_epilogue_avx512.h"
 
 namespace ffvo {
 namespace gemm_detail {
 namespace {
-
-template <int MR>
-void tile(const uint8_t* a, int64_t lda, const int8_t* w, int64_t groups, int32_t* out, bool first) {
-  __m512i acc[MR][4];
-#pragma GCC unroll 6
-  for (int r = 0; r < MR; ++r)
-#pragma GCC unroll 4
-    for (int j = 0; j < 4; ++j)
-      acc[r][j] = first ? _mm512_setzero_si512() : _mm512_load_si512(out + r * 64 + 16 * j);
-  const __m512i* wv = reinterpret_cast<const __m512i*>(w);
-  for (int64_t q = 0; q < groups; ++q, wv += 4) {
-    const __m512i b0 = _mm512_load_si512(wv), b1 = _mm512_load_si512(wv + 1);
-    const __m512i b2 = _mm512_load_si512(wv + 2), b3 = _mm512_load_si512(wv + 3);
-#pragma GCC unroll 6
-    for (int r = 0; r < MR; ++r) {
-      int32_t a4;
-      __builtin_memcpy(&a4, a + r * lda + 4 * q, 4);
-      const __m512i av = _mm512_set1_epi32(a4);
-      acc[r][0] = _mm512_dpbusd_epi32(acc[r][0], av, b0);
-      acc[r][1] = _mm512_dpbusd_epi32(acc[r][1], av, b1);
-      acc[r][2] = _mm512_dpbusd_epi32(acc[r][2], av, b2);
-      acc[r][3] = _mm512_dpbusd_epi32(acc[r][3], av, b3);
-    }
-  }
-#pragma GCC unroll 6
-  for (int r = 0; r < MR; ++r)
-#pragma GCC unroll 4
-    for (int j = 0; j < 4; ++j) _mm512_store_si512(out + r * 64 + 16 * j, acc[r][j]);
-}
 
 void panel(const GemmArgs& g, int64_t p, int64_t m0, int64_t m1) {
   const uint8_t* pan = g.w + size_t(p) * g.panel_bytes;
@@ -52,16 +24,9 @@ void panel(const GemmArgs& g, int64_t p, int64_t m0, int64_t m1) {
   run_k_blocked<int32_t>(
       m0, m1, groups, 128,
       [&](int64_t m, int mr, int64_t qb, int64_t qc, int32_t* acc, bool first) {
-        const uint8_t* am = a + m * g.lda + 4 * qb;
-        const int8_t* wb = w + qb * 256;
-        switch (mr) {
-          case 6: tile<6>(am, g.lda, wb, qc, acc, first); break;
-          case 5: tile<5>(am, g.lda, wb, qc, acc, first); break;
-          case 4: tile<4>(am, g.lda, wb, qc, acc, first); break;
-          case 3: tile<3>(am, g.lda, wb, qc, acc, first); break;
-          case 2: tile<2>(am, g.lda, wb, qc, acc, first); break;
-          default: tile<1>(am, g.lda, wb, qc, acc, first); break;
-        }
+        const uint8_t* rows[6];
+        tile_rows(a + m * g.lda + 4 * qb, g.lda, mr, rows);
+        tile_asm_u8s8(rows, reinterpret_cast<const uint8_t*>(w + qb * 256), qc, acc, first);
       },
       [&](int64_t m, int mr, int32_t* acc) { finish_s8_tile_avx512(g, pan, m, mr, n0, cols, acc); });
 }
