@@ -138,9 +138,9 @@ void bench_block(Type type, const Shape& s, ThreadPool* pool, int threads, int r
   std::vector<Impl> impls;
   if (type == Type::Int8) {
     impls.push_back({std::string("ffvo ") + gemm_kernel_name(wt),
-                     [&] { linear_q(rows, packed, c.data(), s.n, Epilogue{}, pool); });
+                     [&] { linear_q(rows, packed, c.data(), s.n, Epilogue{}, pool); }});
     impls.push_back({"ffvo linear() incl. quantize",
-                     [&] { linear(a.data(), s.k, s.m, packed, c.data(), s.n, Epilogue{}, pool); });
+                     [&] { linear(a.data(), s.k, s.m, packed, c.data(), s.n, Epilogue{}, pool); }});
   } else if (type == Type::Bf16 && active_isa() >= Isa::Bf16) {
     // Both BF16 paths on the same packed weights: vdpbf16ps, and widened weights with FMA.
     for (Bf16Path path : {Bf16Path::Dot, Bf16Path::Widen}) {
@@ -148,12 +148,12 @@ void bench_block(Type type, const Shape& s, ThreadPool* pool, int threads, int r
       impls.push_back({std::string("ffvo ") + gemm_kernel_name(wt), [&, path] {
                          set_bf16_path(path);
                          linear(a.data(), s.k, s.m, packed, c.data(), s.n, Epilogue{}, pool);
-                       });
+                       }});
     }
     set_bf16_path(Bf16Path::Auto);
   } else {
     impls.push_back({std::string("ffvo ") + gemm_kernel_name(wt),
-                     [&] { linear(a.data(), s.k, s.m, packed, c.data(), s.n, Epilogue{}, pool); });
+                     [&] { linear(a.data(), s.k, s.m, packed, c.data(), s.n, Epilogue{}, pool); }});
   }
 #if FFVO_HAVE_DNNL
   std::unique_ptr<DnnlGemm> dnnl_gemm;
@@ -169,7 +169,7 @@ void bench_block(Type type, const Shape& s, ThreadPool* pool, int threads, int r
       asrc = qdense.data();
     }
     dnnl_gemm.reset(new DnnlGemm(type, s, asrc, wsrc));
-    impls.push_back({"oneDNN " + dnnl_gemm->impl, [&] { dnnl_gemm->run(); });
+    impls.push_back({"oneDNN " + dnnl_gemm->impl, [&] { dnnl_gemm->run(); }});
   } catch (const std::exception& e) {
     std::printf("<!-- oneDNN %s unavailable: %s -->\n", type_name(type), e.what());
   }
@@ -179,7 +179,7 @@ void bench_block(Type type, const Shape& s, ThreadPool* pool, int threads, int r
     impls.push_back({std::string("OpenBLAS sgemm (") + openblas_core_name() + ")", [&] {
                        cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, int(s.m), int(s.n), int(s.k), 1.0f,
                                    a.data(), int(s.k), w32.data(), int(s.k), 0.0f, c.data(), int(s.n));
-                     });
+                     }});
   }
 #endif
   // The peak is re-measured right before every timed call, because the host's share of the
