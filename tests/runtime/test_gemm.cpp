@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <new>
 #include <random>
 #include <vector>
 
@@ -417,4 +418,41 @@ TEST(Gemm, BadArgumentsThrow) {
   RowsBuf qb(1, 4);
   EXPECT_THROW(linear_q(qb.rows, P, c.data(), 3, Epilogue{}, nullptr), Error);        // not s8
   linear(a.data(), 4, 0, P, c.data(), 3, Epilogue{}, nullptr);                        // M = 0: no-op
+}
+
+// Counting allocations of this thread only while a test asks for it (the replacement below is
+// inert otherwise, so the other suites in this binary are unaffected).
+namespace {
+thread_local bool g_count_allocs = false;
+thread_local int64_t g_allocs = 0;
+}  // namespace
+
+// GCC pairs these replacements with the call sites and warns about malloc/free; they are a
+// matched pair by construction.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+void* operator new(size_t n) {
+  if (g_count_allocs) ++g_allocs;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, size_t) noexcept { std::free(p); }
+
+TEST(Gemm, NoHeapAllocationAfterWarmUp) {
+  const int64_t m = 50, n = 70, k = 90;
+  ThreadPool pool(2);
+  for (WeightType t : kTypes) {
+    const Layer L = make_layer(t, n, k, true, 5);
+    const auto a = random_acts(m, k, 6);
+    std::vector<float> c(size_t(m * n));
+    Epilogue ep;
+    ep.act = Activation::Gelu;
+    linear(a.data(), k, m, L.packed, c.data(), n, ep, &pool);  // warm-up: scratch grows here
+    g_count_allocs = true;
+    g_allocs = 0;
+    for (int r = 0; r < 3; ++r) linear(a.data(), k, m, L.packed, c.data(), n, ep, &pool);
+    linear(a.data(), k, m / 2, L.packed, c.data(), n, ep, &pool);  // smaller shapes reuse it too
+    g_count_allocs = false;
+    EXPECT_EQ(g_allocs, 0) << weight_type_name(t);
+  }
 }
