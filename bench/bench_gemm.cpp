@@ -7,7 +7,7 @@
 //
 // Output: one markdown table row per (shape, threads, type, implementation) with min and
 // median G(FL)OP/s over the repetitions, and the median over repetitions of (rate / the peak
-// measured immediately before that repetition).
+// measured immediately before and after that repetition).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -182,15 +182,17 @@ void bench_block(Type type, const Shape& s, ThreadPool* pool, int threads, int r
                      }});
   }
 #endif
-  // The peak is re-measured right before every timed call, because the host's share of the
-  // core changes within seconds; each call is scored against its own neighbouring peak.
+  // The peak is re-measured right before and right after every timed call, because the
+  // host's share of the core changes within seconds; each call is scored against the mean of
+  // its two neighbouring peaks.
   const double ops = 2.0 * double(s.m) * double(s.n) * double(s.k);
   std::vector<double> peaks;
   for (int r = 0; r < reps; ++r)
     for (Impl& im : impls) {
-      const double pk = measure_peak(peak_kind(type), threads, 0.05);
-      peaks.push_back(pk);
+      const double before = measure_peak(peak_kind(type), threads, 0.05);
       const double t = time_per_call(im.run, seconds);
+      const double pk = 0.5 * (before + measure_peak(peak_kind(type), threads, 0.05));
+      peaks.push_back(pk);
       im.seconds.push_back(t);
       im.of_peak.push_back(ops / t * 1e-9 / pk);
     }
