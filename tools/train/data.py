@@ -125,7 +125,10 @@ class Sequence:
 
 
 def find_sequences(root):
-    seqs = sorted(d for d in glob.glob(os.path.join(root, "*")) if os.path.isdir(os.path.join(d, "image_2")))
+    """Complete sequence folders under root (`ffvo synth` writes NAME.partial and renames when done)."""
+    seqs = sorted(d for d in glob.glob(os.path.join(root, "*"))
+                  if os.path.isdir(os.path.join(d, "image_2")) and not d.endswith(".partial")
+                  and os.path.isfile(os.path.join(d, "poses.txt")))
     if not seqs:
         raise DataError(f"{root}: no sequence folders (with image_2/) found")
     return seqs
