@@ -144,6 +144,10 @@ class ClipSampler:
         self.t_len, self.max_stride, self.reverse_prob = t_len, max_stride, reverse_prob
         self.rng = np.random.default_rng(seed)
 
+    def add(self, seq):
+        if len(seq) >= self.t_len:
+            self.seqs.append(seq)
+
     def sample(self, batch):
         out = {k: [] for k in ("imgs", "points", "valid", "sky", "poses")}
         for _ in range(batch):

@@ -25,17 +25,36 @@ from losses import stage_a_loss  # noqa: E402
 from pi3_ref import Pi3  # noqa: E402
 
 
+def _new_sequences(a, known):
+    """Load the complete sequences under a.data not in `known` (names), skipping held-out ones."""
+    cache = os.path.join(a.ckpt_dir, "data_cache")
+    seqs = []
+    for p in find_sequences(a.data):
+        name = os.path.basename(p)
+        if name in known or name in (a.holdout or []):
+            continue
+        t0 = time.time()
+        seqs.append(Sequence(p, C.HEIGHT, C.WIDTH, cache))
+        known.add(name)
+        print(f"loaded {p}: {len(seqs[-1])} frames ({time.time() - t0:.1f} s)", flush=True)
+    return seqs
+
+
 def make_sampler(a, t_len, seed):
     if a.random:
         return RandomClips(t_len, C.HEIGHT, C.WIDTH, seed)
-    paths = [p for p in find_sequences(a.data) if os.path.basename(p) not in (a.holdout or [])]
-    cache = os.path.join(a.ckpt_dir, "data_cache")
-    seqs = []
-    for p in paths:
-        t0 = time.time()
-        seqs.append(Sequence(p, C.HEIGHT, C.WIDTH, cache))
-        print(f"loaded {p}: {len(seqs[-1])} frames ({time.time() - t0:.1f} s)", flush=True)
-    return ClipSampler(seqs, t_len, a.max_stride, seed, reverse_prob=0.2)
+    known = set()
+    sampler = ClipSampler(_new_sequences(a, known), t_len, a.max_stride, seed, reverse_prob=0.2)
+    sampler.known = known
+    return sampler
+
+
+def refresh_sampler(a, sampler):
+    """Pick up sequences that the generator finished since the start (data may still be rendering)."""
+    if a.random:
+        return
+    for s in _new_sequences(a, sampler.known):
+        sampler.add(s)
 
 
 def parse(argv=None):
@@ -56,6 +75,8 @@ def parse(argv=None):
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--resume", action="store_true")
+    ap.add_argument("--refresh-every", type=int, default=200,
+                    help="rescan --data for new sequences every N steps (data may still be rendering)")
     ap.add_argument("--max-minutes", type=float, default=0,
                     help="stop (save + export) after this many minutes even before --steps; 0 = no limit")
     a = ap.parse_args(argv)
@@ -104,6 +125,8 @@ def main(argv=None):
             break
         for g in opt.param_groups:
             g["lr"] = C.lr_at(step, a.lr, a.warmup, a.steps)
+        if step % a.refresh_every == 0:
+            refresh_sampler(a, sampler)
         batch = sampler.sample(a.batch)
         out = model(batch["imgs"])
         loss, stats = stage_a_loss(out, batch)

@@ -21,7 +21,7 @@ from train_common import EXIT_TIME_LIMIT  # noqa: E402
 from checkpoint import load_model, save_model  # noqa: E402
 from ffvo_ref import FFVO, aux_to_poses  # noqa: E402
 from losses import stage_b_loss  # noqa: E402
-from train_stage_a import make_sampler  # noqa: E402
+from train_stage_a import make_sampler, refresh_sampler  # noqa: E402
 
 
 def parse(argv=None):
@@ -43,6 +43,8 @@ def parse(argv=None):
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--resume", action="store_true")
+    ap.add_argument("--refresh-every", type=int, default=200,
+                    help="rescan --data for new sequences every N steps (data may still be rendering)")
     ap.add_argument("--max-minutes", type=float, default=0,
                     help="stop (save + export) after this many minutes even before --steps; 0 = no limit")
     a = ap.parse_args(argv)
@@ -99,6 +101,8 @@ def main(argv=None):
             break
         for g in opt.param_groups:
             g["lr"] = C.lr_at(step, a.lr, a.warmup, a.steps)
+        if step % a.refresh_every == 0:
+            refresh_sampler(a, sampler)
         batch = sampler.sample(a.batch)
         b, t = batch["imgs"].shape[:2]
         with torch.no_grad():
