@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <unordered_set>
 
 #include "ffvo/runtime/crc32c.h"
 #include "ffvo/runtime/error.h"
@@ -189,6 +190,7 @@ void Blob::parse(const BlobOpenOptions& opts) {
 
   // ---- KV ----
   kv_.reserve(h.n_kv);
+  std::unordered_set<std::string> keys;  // a hash set: a hostile file may hold millions of keys
   for (uint32_t i = 0; i < h.n_kv; ++i) {
     const uint8_t* e = base + h.kv_offset + uint64_t(i) * kBlobKvEntrySize;
     std::string key = get_string(get64(e), get32(e + 8), "KV entry " + num(i) + " key");
@@ -197,8 +199,7 @@ void Blob::parse(const BlobOpenOptions& opts) {
     if (type != kBlobValueString)
       throw fail("KV '" + key + "' has unknown value type " + num(type));
     std::string value = get_string(get64(e + 16), get64(e + 24), "KV '" + key + "' value");
-    for (const auto& kv : kv_)
-      if (kv.first == key) throw fail("duplicate KV key '" + key + "'");
+    if (!keys.insert(key).second) throw fail("duplicate KV key '" + key + "'");
     kv_.emplace_back(std::move(key), std::move(value));
   }
 

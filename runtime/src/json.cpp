@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <unordered_set>
 
 #include "ffvo/runtime/error.h"
 
@@ -371,14 +372,14 @@ class JsonParser {
       ++p_;
       return obj;
     }
+    std::unordered_set<std::string> seen;  // linear search would be quadratic on hostile input
     for (;;) {
       skip_ws();
       if (p_ == end_) fail("unexpected end of input inside an object");
       if (*p_ != '"') fail("expected a string key, got '" + printable(*p_) + "'");
       const char* key_at = p_;
       std::string key = parse_string();
-      for (const auto& m : obj.obj_)
-        if (m.first == key) fail_at(key_at, "duplicate key '" + key + "'");
+      if (!seen.insert(key).second) fail_at(key_at, "duplicate key '" + key + "'");
       skip_ws();
       if (p_ == end_ || *p_ != ':') fail("expected ':' after key '" + key + "'");
       ++p_;
