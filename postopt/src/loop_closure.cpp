@@ -84,13 +84,23 @@ double cross_end_consistency(const ChunkData& L, const std::vector<int64_t>& fir
       if (!best) return -1;
       Eigen::Vector3d l = best->w2c * X;
       if (!(l.z() > 0)) continue;
-      double u = best->K.fx * l.x() / l.z() + best->K.cx, v = best->K.fy * l.y() / l.z() + best->K.cy;
-      if (u < 0 || v < 0 || u >= double(W) || v >= double(H)) continue;
-      size_t q = size_t(v) * W + size_t(u);
-      if (sigmoid(L.conf_logits[best->f * hw + q]) < 0.5) continue;
-      const float* y = &L.points[(best->f * hw + q) * 3];
-      double za = y[2];
-      if (!(za > 0)) continue;
+      // Bilinear depth of the first-window camera's own map at the projection; pixels where the
+      // four neighbours disagree (depth edges) or are unconfident are ambiguous and skipped.
+      double u = best->K.fx * l.x() / l.z() + best->K.cx - 0.5, v = best->K.fy * l.y() / l.z() + best->K.cy - 0.5;
+      if (u < 0 || v < 0 || u >= double(W - 1) || v >= double(H - 1)) continue;
+      size_t u0 = size_t(u), v0 = size_t(v);
+      double fu = u - double(u0), fv = v - double(v0), z4[4], zmin = INFINITY, zmax = 0;
+      bool ok = true;
+      for (int k = 0; k < 4 && ok; ++k) {
+        size_t q = (v0 + size_t(k / 2)) * W + u0 + size_t(k % 2);
+        const float* y = &L.points[(best->f * hw + q) * 3];
+        ok = sigmoid(L.conf_logits[best->f * hw + q]) >= 0.5 && y[2] > 0;
+        z4[k] = y[2];
+        zmin = std::min(zmin, z4[k]);
+        zmax = std::max(zmax, z4[k]);
+      }
+      if (!ok || zmax > 1.3 * zmin) continue;
+      double za = (z4[0] * (1 - fu) + z4[1] * fu) * (1 - fv) + (z4[2] * (1 - fu) + z4[3] * fu) * fv;
       ++visible;
       if (std::abs(l.z() - za) <= 0.1 * za) ++agree;
     }

@@ -230,6 +230,17 @@ const PostoptReport& PostOptimizer::finish() {
   if (finished_) return report_;
   if (chunks_.empty()) throw Error("postopt: no chunks");
   finished_ = true;
+  if (final_frames_) {  // the last chunk's frames are final now (odometry)
+    const Node& p = chunks_.back();
+    std::vector<int64_t> fr;
+    std::vector<Eigen::Isometry3d> ps;
+    for (size_t slot = 0; slot < p.frames.size(); ++slot)
+      if (owner_[size_t(p.frames[slot])] == int(p.id)) {
+        fr.push_back(p.frames[slot]);
+        ps.push_back(odom_[size_t(p.id)].apply_to_pose(p.poses[slot]));
+      }
+    if (!fr.empty()) final_frames_(fr, ps);
+  }
   report_.n_chunks = chunks_.size();
   report_.n_frames = owner_.size();
   for (size_t f = 0; f < owner_.size(); ++f)

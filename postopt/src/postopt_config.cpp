@@ -20,7 +20,7 @@ const std::vector<FlagSpec>& postopt_flags() {
       {"loop-min-gap", "240", "minimum frame gap of a loop"},
       {"loop-nms", "25", "frames suppressed around an accepted loop"},
       {"loop-window", "10", "frames per loop end re-run through the network"},
-      {"loop-min-cross", "0.7", "cross-end geometric consistency required"},
+      {"loop-min-cross", "0.6", "cross-end geometric consistency required"},
       {"loop-max-correction", "0.35", "max loop correction / path length between its ends"},
       {"reject-sigma", "6", "pose-graph loop edges above this normalised residual are rejected"},
       {"threads", "2", "Ceres threads"},

@@ -157,6 +157,7 @@ int cmd_simulate(int argc, char** argv) {
     out["false_loops_injected"] = (unsigned long long)n_injected;
     out["false_loops_rejected"] = (unsigned long long)false_rejected;
     out["ate_with_false_loops_m"] = ate_f;
+    out["report_with_false_loops"] = rep_false.to_json();
     std::printf("false loops: %zu injected, %zu rejected; ATE with them %.3f m\n", n_injected, false_rejected, ate_f);
   }
   if (a.has("json")) write_file_atomic(a.str("json"), out.dump(2) + "\n");

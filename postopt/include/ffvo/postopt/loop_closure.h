@@ -30,7 +30,7 @@ struct LoopVerifyOptions {
   int window = 10;                      // frames per end
   double min_inlier_fraction = 0.5;
   double max_rel_rmse = 0.08;
-  double min_cross_consistency = 0.7;   // share of co-visible pixels with agreeing depth
+  double min_cross_consistency = 0.6;   // share of co-visible pixels with agreeing depth
   int min_cross_pixels = 50;
   double max_correction_rel = 0.35;     // |position correction| / odometry path between the ends
   double max_log_scale_correction = 0.7;
