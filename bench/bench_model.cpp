@@ -1,6 +1,9 @@
 // Model benchmark: per-chunk and per-frame time and peak RSS of one blob on T synthetic frames.
 //   bench_model --blob MODEL.ffvo --frames 8 [--size 518x154] [--threads N] [--repeat 1]
 // One (blob, T) per process, so the reported peak RSS belongs to that configuration alone.
+// The cores are shared (spec/runtime.md 0.8/0.12): the register-only peak loop of the dominant
+// compute type (VNNI for int8, vdpbf16ps for bf16, FMA for f32) runs right before and after
+// the timed chunk on the same threads, and the result is also given as % of that peak.
 // FLOPs follow spec/pi3.md 10 (2 x multiply-adds of every GEMM and attention product).
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -17,6 +20,8 @@
 #include "ffvo/runtime/cpu.h"
 #include "ffvo/runtime/error.h"
 #include "ffvo/runtime/gemm.h"
+#include "ffvo/runtime/thread_pool.h"
+#include "peak.h"
 
 using namespace ffvo;
 using namespace ffvo::model;
@@ -117,11 +122,19 @@ int main(int argc, char** argv) {
     ::stat(blob.c_str(), &st);
     std::printf("# blob %s (%.0f MiB on disk, GEMM weights %.0f MiB: %zu f32 %zu bf16 %zu f16 "
                 "%zu s8 layers, %zu zero-copy), precision %s, attention %s, isa %s, kernels %s / %s\n",
-                blob.c_str(), double(st.st_size) / (1 << 20), wmib, ws.n_linear[0], ws.n_linear[1],
-                ws.n_linear[2], ws.n_linear[3], ws.packed_views, net.weights().precision().c_str(),
+                blob.c_str(), double(st.st_size) / (1 << 20), wmib, ws.n_linear[int(WeightType::F32)],
+                ws.n_linear[int(WeightType::BF16)], ws.n_linear[int(WeightType::F16)],
+                ws.n_linear[int(WeightType::S8)], ws.packed_views, net.weights().precision().c_str(),
                 net.attention_precision() == AttnPrecision::BF16 ? "bf16" : "f32",
                 isa_name(active_isa()), gemm_kernel_name(WeightType::S8),
                 attention_kernel_name(net.attention_precision()));
+    const std::string prec = net.weights().precision();
+    const ffvo_bench::PeakKind pk = prec == "int8"   ? ffvo_bench::PeakKind::Vnni8
+                                    : prec == "f32" ? ffvo_bench::PeakKind::Fma32
+                                                    : ffvo_bench::PeakKind::Bf16;
+    const int threads = mo.threads > 0 ? mo.threads : ThreadPool::global().n_threads();
+    const bool have_peak = active_isa() >= Isa::Bf16;
+    const double peak_before = have_peak ? ffvo_bench::measure_peak(pk, threads) : 0;
     double best = 1e30;
     StageTimes bt;
     for (int r = 0; r < std::max(1, repeat); ++r) {
@@ -135,14 +148,18 @@ int main(int argc, char** argv) {
       }
       if (out.local_points.empty()) throw Error("no output");
     }
+    const double peak_after = have_peak ? ffvo_bench::measure_peak(pk, threads) : 0;
+    const double peak = 0.5 * (peak_before + peak_after);
+    const char* pk_name = pk == ffvo_bench::PeakKind::Vnni8 ? "vnni" : pk == ffvo_bench::PeakKind::Fma32 ? "fma32" : "bf16";
     std::printf("T=%d size=%dx%d threads=%d load_s=%.2f chunk_s=%.2f per_frame_s=%.3f "
                 "encoder_s=%.2f decoder_s=%.2f heads_s=%.2f pose_s=%.2f tflop=%.2f "
                 "(global-attn %.2f) gflops=%.0f rss_after_load_mib=%.0f peak_rss_mib=%.0f "
-                "arena_mib=%.0f\n",
-                t, width, height, mo.threads, load_s, best, best / t, bt.encoder, bt.decoder,
+                "arena_mib=%.0f in_process_peak_%s_gops=%.0f (before %.0f after %.0f) pct_of_peak=%.1f\n",
+                t, width, height, threads, load_s, best, best / t, bt.encoder, bt.decoder,
                 bt.heads, bt.pose_decoder, fl.total() / 1e12, fl.global_attention / 1e12,
                 fl.total() / best / 1e9, rss_loaded, peak_rss_mib(),
-                double(net.arena_high_water()) / (1 << 20));
+                double(net.arena_high_water()) / (1 << 20), pk_name, peak, peak_before,
+                peak_after, peak > 0 ? 100.0 * fl.total() / best / 1e9 / peak : 0.0);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_model: %s\n", e.what());
