@@ -227,13 +227,21 @@ TEST(OffscreenRender, BadInputIsAClearErrorNeverABlackImage) {
   ChaseSpec c;
   c.frame = 5;
   EXPECT_NE(error_of([&] { chase_camera(ts, c, 64, 48); }).find("frame 5"), std::string::npos);
-  // All of it hidden (points off, no trajectories drawn): an error, not a blank picture.
+  // Everything hidden: the points are not drawn, so the view holds nothing to draw.
   Points one;
   one.add(3, 3, 0, 255, 0, 0);
   Scene hidden;
   hidden.points = one.view();
   RenderOptions off = bare_options();
   off.show_points = false;
-  EXPECT_NE(error_of([&] { render_offscreen(hidden, pixel_camera(hidden), off); }).find("all background"),
+  EXPECT_NE(error_of([&] { render_offscreen(hidden, pixel_camera(hidden), off); }).find("the view contains nothing"),
+            std::string::npos);
+  // Drawn, but indistinguishable from the background: an error, not a blank picture.
+  Points black;
+  black.add(3, 3, 0, 0, 0, 0);
+  Scene invisible;
+  invisible.points = black.view();
+  EXPECT_NE(error_of([&] { render_offscreen(invisible, pixel_camera(invisible), bare_options()); })
+                .find("all background"),
             std::string::npos);
 }

@@ -9,6 +9,7 @@
 #include <sys/resource.h>
 
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -38,6 +39,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Process CPU time, all threads (llvmpipe renders on as many threads as there are cores): on a
+// loaded machine this, not the wall clock, says what the work costs.
+double cpu_seconds() { return double(std::clock()) / CLOCKS_PER_SEC; }
 
 double peak_rss_mib() {
   std::ifstream f("/proc/self/status");
@@ -201,6 +206,7 @@ int render_or_view(int argc, char** argv, bool window) {
   if (!a.parse(argc, argv, &code)) return code;
   if (!a.positional().empty()) throw Error(std::string(name) + ": unexpected argument '" + a.positional()[0] + "'");
   const auto t_start = Clock::now();
+  const double cpu_start = cpu_seconds();
   const std::string out = window ? "" : a.str("out");
   if (!window && out.empty()) throw Error("render: --out FILE.png is required");
 
@@ -249,6 +255,7 @@ int render_or_view(int argc, char** argv, bool window) {
     std::printf("wrote %s (%zu points)\n", a.str("save-cloud").c_str(), cloud.size());
   }
   const double load_s = since(t_start);
+  const double load_cpu = cpu_seconds() - cpu_start;
 
   viewer::Scene scene;
   scene.up = up;
@@ -344,18 +351,20 @@ int render_or_view(int argc, char** argv, bool window) {
   viewer::RenderStats stats;
   viewer::OffscreenTiming timing;
   const auto t_render = Clock::now();
+  const double cpu_render0 = cpu_seconds();
   const viewer::Image img = viewer::render_offscreen(scene, cam, opt, &stats, &timing);
   const double render_s = since(t_render);
   const auto t_png = Clock::now();
   viewer::write_png(out, img);
   const double png_s = since(t_png);
+  const double render_cpu = cpu_seconds() - cpu_render0;  // render + PNG
   std::printf("wrote %s (%dx%d, %zu of %zu points drawn%s)\n", out.c_str(), width, height, stats.points_drawn,
               stats.points_total, stats.points_drawn < stats.points_total ? ", level of detail" : "");
   if (a.has("bench"))
-    std::printf("bench: load/synthesize %.2f s, render %.2f s (upload %.2f, draw %.2f, readback %.2f), "
-                "png %.2f s, total %.2f s, peak RSS %.0f MiB\n",
+    std::printf("bench: wall: load/synthesize %.2f s, render %.2f s (upload %.2f, draw %.2f, readback %.2f), "
+                "png %.2f s, total %.2f s; cpu: load/synthesize %.2f s, render+png %.2f s; peak RSS %.0f MiB\n",
                 load_s, render_s, timing.upload_s, timing.draw_s, timing.readback_s, png_s, since(t_start),
-                peak_rss_mib());
+                load_cpu, render_cpu, peak_rss_mib());
   return kExitOk;
 }
 
