@@ -54,6 +54,17 @@ bool parse_json_value(const std::string& s, Json* out) {
   }
 }
 
+void print_meta(const std::string& key, const std::string& value) {
+  Json v;
+  if (parse_json_value(value, &v)) {
+    std::string pretty = v.dump(2), indented;
+    for (char c : pretty) indented += c == '\n' ? std::string("\n    ") : std::string(1, c);
+    std::printf("  %s:\n    %s\n", key.c_str(), indented.c_str());
+  } else {
+    std::printf("  %s: %s\n", key.c_str(), value.c_str());
+  }
+}
+
 std::string quant_text(const Blob& b, const BlobTensor& t) {
   const BlobTensor* s = b.scale_of(t);
   if (!s) return "-";
@@ -169,16 +180,7 @@ int inspect_blob(const std::string& path, bool as_json, bool verify) {
   for (const auto& d : by_dtype)
     std::printf(" %s: %d (%s);", d.first.c_str(), d.second.first, human_bytes(d.second.second).c_str());
   std::printf("\n\nmetadata:\n");
-  for (const auto& kv : b.metadata()) {
-    Json v;
-    if (parse_json_value(kv.second, &v)) {
-      std::string pretty = v.dump(2), indented;
-      for (char c : pretty) indented += c == '\n' ? std::string("\n    ") : std::string(1, c);
-      std::printf("  %s:\n    %s\n", kv.first.c_str(), indented.c_str());
-    } else {
-      std::printf("  %s: %s\n", kv.first.c_str(), kv.second.c_str());
-    }
-  }
+  for (const auto& kv : b.metadata()) print_meta(kv.first, kv.second);
   std::printf("\ntensors:\n");
   std::vector<std::vector<std::string>> rows = {
       {"#", "name", "dtype", "layout", "shape", "bytes", "offset", "quant"}};
@@ -206,7 +208,10 @@ int inspect_safetensors(const std::string& path, bool as_json, bool verify) {
     j["file_size"] = f.file_size();
     j["header_size"] = f.header_size();
     Json meta = Json::object();
-    for (const auto& kv : f.metadata()) meta[kv.first] = kv.second;
+    for (const auto& kv : f.metadata()) {
+      Json v;
+      meta[kv.first] = parse_json_value(kv.second, &v) ? v : Json(kv.second);
+    }
     j["metadata"] = meta;
     Json ts = Json::array();
     for (const auto& t : f.tensors()) {
@@ -236,7 +241,7 @@ int inspect_safetensors(const std::string& path, bool as_json, bool verify) {
   if (verify) std::printf("verify:    safetensors has no checksums; all offsets were checked\n");
   if (!f.metadata().empty()) {
     std::printf("\nmetadata:\n");
-    for (const auto& kv : f.metadata()) std::printf("  %s: %s\n", kv.first.c_str(), kv.second.c_str());
+    for (const auto& kv : f.metadata()) print_meta(kv.first, kv.second);
   }
   std::printf("\ntensors:\n");
   std::vector<std::vector<std::string>> rows = {{"#", "name", "dtype", "shape", "bytes", "offset"}};
