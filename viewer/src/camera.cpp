@@ -187,7 +187,8 @@ OrbitSpec orbit_fit(const Scene& s) {
   o.target = {rx.mid(), ry.mid(), rz.mid()};
   const double radius = 0.5 * std::sqrt(rx.size() * rx.size() + ry.size() * ry.size() +
                                         rz.size() * rz.size());
-  o.distance = std::max(1.0, 1.1 * radius / std::tan(o.fov_y_deg * kPi / 360.0));
+  // The bounding sphere fills the view's height; a flat map seen obliquely still fits.
+  o.distance = std::max(1.0, 0.8 * radius / std::tan(o.fov_y_deg * kPi / 360.0));
   return o;
 }
 

@@ -212,9 +212,14 @@ void build_overlay(const Scene& s, const Camera& c, const RenderOptions& opt,
       const double w = 160.0 * ui, h = 8.0 * ui;
       for (int i = 0; i < 64; ++i)
         rect(out, c.height, margin + w * i / 64, y, margin + w * (i + 1) / 64, y + h, ramp_colour(i / 63.0));
-      char lo[32], hi[32];
-      std::snprintf(lo, sizeof lo, "%.3g", range.lo);
-      std::snprintf(hi, sizeof hi, "%.3g %s", range.hi, range.unit.c_str());
+      char lo[48], hi[48];
+      if (opt.colour == ColourMode::kFrame) {  // frame indices are integers
+        std::snprintf(lo, sizeof lo, "FRAME %.0f", range.lo);
+        std::snprintf(hi, sizeof hi, "%.0f", range.hi);
+      } else {
+        std::snprintf(lo, sizeof lo, "%.3g", range.lo);
+        std::snprintf(hi, sizeof hi, "%.3g %s", range.hi, range.unit.c_str());
+      }
       text.write(margin + w + 8.0 * ui, y, std::string(lo) + " TO " + hi, grey);
       y += text.line_height();
     }
