@@ -138,38 +138,37 @@ PoseGraphReport optimize_pose_graph(std::vector<Sim3>& nodes, std::vector<PoseGr
   check_edges(nodes.size(), edges);
   PoseGraphReport rep;
   const std::vector<Sim3> init = nodes;
-  auto solve_from_init = [&](double cauchy) {
+  // Least squares from the odometry pulls every loop in; a Cauchy solve warm-started there then
+  // lets the consistent loops agree and leaves an inconsistent one with a large residual. (A
+  // robust loss from the odometry itself would give up loops that start 100 sigma away.)
+  auto solve = [&](const std::vector<Sim3>& start, double cauchy) {
     std::vector<NodeParams> p;
-    for (const auto& n : init) p.push_back(to_params(n));
+    for (const auto& n : start) p.push_back(to_params(n));
     double c0 = 0;
     rep.final_cost = solve_once(p, edges, opt, cauchy, &c0, &rep.converged);
     if (rep.rounds == 0) rep.initial_cost = c0;
     ++rep.rounds;
     for (size_t k = 0; k < nodes.size(); ++k) nodes[k] = from_params(p[k]);
   };
-  // Rounds of plain least squares: a loop far from what odometry and the other loops agree on
-  // keeps a large residual; the worst one above max(reject_sigma, 3 x median loop residual) is
-  // switched off and the graph re-solved from the odometry (a robust loss alone cannot do this
-  // from a start that is 100 sigma away: Cauchy would simply give every loop up).
-  double median_r = 0, thr = opt.reject_sigma;
+  const double cauchy = std::max(opt.loop_cauchy, opt.reject_sigma);
   for (int round = 0; round < opt.max_rounds; ++round) {
-    solve_from_init(0.0);
-    std::vector<std::pair<double, size_t>> r;
-    for (size_t k = 0; k < edges.size(); ++k)
-      if (edges[k].is_loop && edges[k].active) r.emplace_back(edge_residual_norm(nodes, edges[k]), k);
-    if (r.empty()) break;
-    std::vector<std::pair<double, size_t>> sorted = r;
-    std::sort(sorted.begin(), sorted.end());
-    median_r = sorted[sorted.size() / 2].first;
-    thr = std::max(opt.reject_sigma, 3.0 * median_r);
-    if (sorted.back().first <= thr) break;
-    edges[sorted.back().second].active = false;
-    rep.rejected.push_back(sorted.back().second);
-    rep.rejected_residual.push_back(sorted.back().first);
+    solve(init, 0.0);
+    solve(nodes, cauchy);
+    double worst = opt.reject_sigma;
+    size_t worst_k = edges.size();
+    for (size_t k = 0; k < edges.size(); ++k) {
+      if (!edges[k].is_loop || !edges[k].active) continue;
+      double r = edge_residual_norm(nodes, edges[k]);
+      if (r > worst) {
+        worst = r;
+        worst_k = k;
+      }
+    }
+    if (worst_k == edges.size()) break;
+    edges[worst_k].active = false;  // one at a time: the worst may have distorted the others
+    rep.rejected.push_back(worst_k);
+    rep.rejected_residual.push_back(worst);
   }
-  // Final solve with a Cauchy loss on the surviving loops at the rejection threshold: loops that
-  // passed keep (nearly) full weight, anything that drifts beyond it loses influence.
-  solve_from_init(std::max(opt.loop_cauchy, thr));
   rep.max_sequential_residual = 0;
   for (const auto& e : edges)
     if (!e.is_loop) rep.max_sequential_residual = std::max(rep.max_sequential_residual, edge_residual_norm(nodes, e));

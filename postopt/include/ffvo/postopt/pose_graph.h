@@ -6,10 +6,9 @@
 // consistent), 7 numbers: the displacement E moves chunk i's centre by, / length_i (chunk i's
 // extent, so that residuals are dimensionless and independent of where the chunk's gauge put its
 // origin), rotation vector, log scale - all divided by the edge's sigma.
-// Sequential edges have sigma from their alignment residuals. Loop edges: rounds of least squares
-// from the odometry, each switching off the loop with the largest normalised residual if it is
-// above max(reject_sigma, 3 x the median loop residual); then a final solve with a Cauchy loss on
-// the surviving loops.
+// Sequential edges have sigma from their alignment residuals. Loop edges: rounds of a least-squares
+// solve from the odometry followed by a Cauchy-loss solve warm-started there; after each round the
+// loop with the largest normalised residual above `reject_sigma` is switched off, until none is.
 #pragma once
 #include <vector>
 
@@ -28,7 +27,7 @@ struct PoseGraphEdge {
 };
 
 struct PoseGraphOptions {
-  double loop_cauchy = 2.0;     // Cauchy scale, in sigmas
+  double loop_cauchy = 2.0;     // minimum Cauchy scale, in sigmas (used: max(this, reject_sigma))
   double reject_sigma = 6.0;    // loop edges with |r| above this after a solve are rejected
   int max_rounds = 20;
   int max_iterations = 200;
