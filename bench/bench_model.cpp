@@ -93,6 +93,18 @@ const char* arg(int argc, char** argv, const char* name, const char* def) {
 
 int main(int argc, char** argv) {
   try {
+    // --peak-only KIND: just the register-only peak loop (to bracket another program's run,
+    // e.g. the PyTorch reference, on the same cores).
+    const std::string peak_only = arg(argc, argv, "--peak-only", "");
+    if (!peak_only.empty()) {
+      const int th = std::atoi(arg(argc, argv, "--threads", "2"));
+      ffvo_bench::PeakKind k = peak_only == "vnni"   ? ffvo_bench::PeakKind::Vnni8
+                               : peak_only == "bf16" ? ffvo_bench::PeakKind::Bf16
+                                                     : ffvo_bench::PeakKind::Fma32;
+      std::printf("in_process_peak_%s_gops=%.0f threads=%d\n", peak_only.c_str(),
+                  ffvo_bench::measure_peak(k, th, 1.0), th);
+      return 0;
+    }
     const std::string blob = arg(argc, argv, "--blob", "");
     if (blob.empty()) {
       std::fprintf(stderr,
