@@ -1,0 +1,239 @@
+// `ffvo run`: the main job. Frames -> chunks of network output (committed one by one, so
+// --resume skips them) -> Sim(3) post-optimization with loop closure -> per-frame poses (KITTI
+// and TUM) -> fused global cloud (PLY) -> top-down render (PNG) -> metrics (with ground truth)
+// -> run manifest. Everything lands in one output folder, each file written atomically.
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstdio>
+#include <optional>
+
+#include "args.h"
+#include "command.h"
+#include "ffvo/map/cloud_io.h"
+#include "ffvo/postopt/chunk_schedule.h"
+#include "ffvo/postopt/metrics.h"
+#include "ffvo/runtime/atomic_file.h"
+#include "ffvo/runtime/cpu.h"
+#include "ffvo/runtime/error.h"
+#include "ffvo/runtime/json.h"
+#include "frame_source.h"
+#include "progress.h"
+#include "run_backend.h"
+#include "run_infer.h"
+
+namespace ffvo::cli {
+namespace {
+
+const char* kUsage =
+    "usage: ffvo run INPUT --model MODEL.ffvo --out DIR [options]\n\n"
+    "INPUT is an image folder (natural sort), a KITTI sequence folder (image_2/), a TUM folder\n"
+    "(rgb.txt) or a video file (mp4, avi, mkv, mov, webm). DIR receives poses_kitti.txt,\n"
+    "poses_tum.txt, map.ply, map_topdown.png, chunks/, postopt.json, metrics.json (with --gt)\n"
+    "and manifest.json.\n\n"
+    "examples:\n"
+    "  ffvo run drive.mp4 --model models/ffvo_small_int8.ffvo --out out/drive --stride 3\n"
+    "  ffvo run seq/ --model m.ffvo --out out/seq --gt seq/poses.txt\n"
+    "  ffvo run frames/ --model m.ffvo --out out/run --resume   (after an interruption)";
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+double peak_rss_mib() {
+  struct rusage ru;
+  getrusage(RUSAGE_SELF, &ru);
+  return double(ru.ru_maxrss) / 1024.0;
+}
+
+PoseHead parse_pose_head(const std::string& s) {
+  if (s == "ffvo") return PoseHead::Ffvo;
+  if (s == "pi3") return PoseHead::Pi3;
+  throw Error("--pose-head: '" + s + "' is not ffvo or pi3");
+}
+
+// The network re-run on loop frames: loop chunks are stored like the sequential ones, so a
+// resumed run or `ffvo postopt` finds them instead of recomputing.
+postopt::LoopRunner make_loop_runner(FrameSource& src, model::Model& net, postopt::ChunkStore& store,
+                                     const InferOptions& opts) {
+  return [&src, &net, &store, opts](const std::vector<int64_t>& frames) -> std::optional<postopt::ChunkData> {
+    for (const auto* e : store.entries_of(postopt::ChunkKind::kLoop))
+      if (e->frames == frames) return store.read(*e, postopt::kChunkAll);
+    int64_t id = int64_t(store.entries_of(postopt::ChunkKind::kLoop).size());
+    // Loop frames are not contiguous: load them one span at a time, then run them together.
+    LoadedChunk all;
+    model::Size2 original;
+    for (int64_t f : frames) {
+      ChunkSpan one{id, f, f + 1};
+      LoadedChunk c = load_chunk(src, one, opts.input_width, net.requirements(), &original);
+      all.size = c.size;
+      all.original = c.original;
+      all.chw.insert(all.chw.end(), c.chw.begin(), c.chw.end());
+      all.resized.push_back(std::move(c.resized[0]));
+    }
+    model::ChunkOutput out = net.run(all.chw.data(), int(frames.size()), all.size.height, all.size.width);
+    ChunkSpan span{id, 0, 0};
+    postopt::ChunkData d = to_chunk_data(out, span, all, opts);
+    d.kind = postopt::ChunkKind::kLoop;
+    d.frames = frames;
+    store.put(d);
+    return d;
+  };
+}
+
+int cmd_run(int argc, char** argv) {
+  Args a(kUsage);
+  a.option("model", "", "weight blob (.ffvo)")
+      .option("out", "", "output folder")
+      .option("width", "518", "network input width (multiple of 14); the height keeps the aspect")
+      .option("chunk", "120", "frames per chunk")
+      .option("overlap", "60", "frames shared by consecutive chunks (at most chunk/2)")
+      .option("start", "0", "first input frame")
+      .option("end", "-1", "one past the last input frame (-1: all)")
+      .option("stride", "1", "use every n-th frame")
+      .option("threads", "0", "worker threads (0: all cores)")
+      .option("pose-head", "ffvo", "ffvo | pi3 (pi3's camera head: the ablation baseline)")
+      .option("gt", "", "ground-truth trajectory (KITTI, TUM or EuRoC) for metrics and the render")
+      .option("gt-format", "", "kitti | tum | euroc (default: from the file)")
+      .option("voxel", "0", "map voxel size in output units (0: 1/100 of the median depth)")
+      .option("conf", "0.1", "keep pixels with sigmoid(confidence) above this")
+      .option("render-size", "1600x1200", "top-down render size WxH")
+      .flag("no-edge-filter", "keep pixels on depth / normal edges (pi3's edge filter is on by default)")
+      .flag("no-loops", "skip loop detection and closure")
+      .flag("no-map", "skip map fusion and rendering")
+      .flag("resume", "keep the committed chunks of an interrupted run in --out")
+      .flag("json", "print a JSON summary on stdout")
+      .flag("quiet", "no progress or info messages")
+      .flag("verbose", "debug messages");
+  int code = 0;
+  if (!a.parse(argc, argv, &code)) return code;
+  if (a.positional().size() != 1 || a.str("model").empty() || a.str("out").empty()) {
+    std::fprintf(stderr, "error: need INPUT, --model and --out\n\n%s", a.help_text().c_str());
+    return kExitUsage;
+  }
+  set_log_level(a.has("quiet") ? LogLevel::Quiet : a.has("verbose") ? LogLevel::Debug : LogLevel::Info);
+  install_interrupt_handler();
+  const std::string input = a.positional()[0], out = a.str("out"), model_path = a.str("model");
+  int rw = 0, rh = 0;
+  if (std::sscanf(a.str("render-size").c_str(), "%dx%d", &rw, &rh) != 2 || rw < 16 || rh < 16)
+    throw Error("--render-size: '" + a.str("render-size") + "' is not WxH");
+  auto t_start = Clock::now();
+  Json timings = Json::object();
+
+  FrameSelection sel;
+  sel.start = a.i("start");
+  sel.end = a.i("end");
+  sel.stride = a.i("stride");
+  auto src = open_frame_source(input, sel);
+  log_info("input: %s", src->description().c_str());
+
+  // Ground truth first: a bad file should fail before minutes of inference.
+  std::optional<postopt::Trajectory> gt;
+  if (!a.str("gt").empty()) {
+    auto fmt = a.str("gt-format").empty() ? postopt::guess_trajectory_format(a.str("gt"))
+                                          : postopt::parse_trajectory_format(a.str("gt-format"));
+    std::vector<int64_t> idx;
+    for (int64_t i = 0; i < src->size(); ++i) idx.push_back(src->source_index(i));
+    gt = select_ground_truth(postopt::read_trajectory(a.str("gt"), fmt), idx, a.str("gt"));
+  }
+
+  auto t = Clock::now();
+  model::ModelOptions mo;
+  mo.threads = a.i("threads");
+  model::Model net(model_path, mo);
+  timings["load_model_s"] = since(t);
+  log_info("model: %s (%s pose decoder, ISA %s)", model_path.c_str(), net.has_pose_decoder() ? "FFVO" : "no",
+           isa_name(active_isa()));
+
+  make_dirs(out);
+  postopt::ChunkRunInfo info;
+  info.n_frames = src->size();
+  info.chunk_size = a.i("chunk");
+  info.overlap = a.i("overlap");
+  info.source = src->description();
+  info.model = model_path;
+  auto spans = plan_chunks(info.n_frames, info.chunk_size, info.overlap);
+  postopt::ChunkStore store = postopt::ChunkStore::create(out + "/chunks", info, a.has("resume"));
+
+  InferOptions io;
+  io.input_width = a.i("width");
+  io.pose_head = parse_pose_head(a.str("pose-head"));
+  InferStats st;
+  t = Clock::now();
+  if (!infer_chunks(*src, net, store, spans, io, &st)) {
+    log_info("interrupted: %lld chunk(s) committed in %s/chunks; run again with --resume",
+             (long long)store.entries_of(postopt::ChunkKind::kSequential).size(), out.c_str());
+    return kExitInterrupted;
+  }
+  timings["inference_s"] = since(t);
+  log_info("inference: %lld chunk(s) run, %lld resumed, %.1f s", (long long)st.chunks_run,
+           (long long)st.chunks_skipped, since(t));
+
+  t = Clock::now();
+  postopt::PostoptOptions po;
+  po.loops = !a.has("no-loops");
+  BackendResult be = run_postopt(store, po, po.loops ? make_loop_runner(*src, net, store, io) : nullptr);
+  timings["postopt_s"] = since(t);
+  for (size_t i = 0; i < be.poses.size(); ++i) be.poses.timestamps.push_back(src->timestamp(int64_t(i)));
+  postopt::write_kitti(out + "/poses_kitti.txt", be.poses);
+  postopt::write_tum(out + "/poses_tum.txt", be.poses);
+  write_file_atomic(out + "/postopt.json", be.report.dump(2) + "\n");
+
+  Json summary = Json::object();
+  summary["frames"] = (long long)src->size();
+  summary["chunks"] = (unsigned long long)spans.size();
+  postopt::Sim3 to_gt;
+  if (gt) {
+    Json m = trajectory_metrics(be.poses, *gt);
+    write_file_atomic(out + "/metrics.json", m.dump(2) + "\n");
+    to_gt = postopt::alignment_transform(be.poses, *gt, postopt::Alignment::kSim3);
+    summary["metrics"] = m;
+    log_info("ATE (Sim(3)) %.3f m over %.0f m", m.at("ate_sim3_m").get_number("rmse"),
+             m.get_number("gt_path_length_m"));
+  }
+
+  if (!a.has("no-map")) {
+    t = Clock::now();
+    map::FilterOptions filter;
+    filter.conf_threshold = float(a.f("conf"));
+    filter.edge_filter = !a.has("no-edge-filter");
+    FusionResult fr = fuse_map(store, be.chunk_to_world, a.f("voxel"), filter);
+    map::write_cloud(out + "/map.ply", fr.cloud);
+    timings["fusion_s"] = since(t);
+    t = Clock::now();
+    render_top_down(out + "/map_topdown.png", fr.cloud, be.poses, gt ? &*gt : nullptr, to_gt, rw, rh);
+    timings["render_s"] = since(t);
+    summary["map_points"] = (unsigned long long)fr.cloud.size();
+    summary["voxel"] = fr.voxel;
+    log_info("map: %zu points (voxel %.3g), %s/map.ply, %s/map_topdown.png", fr.cloud.size(), fr.voxel,
+             out.c_str(), out.c_str());
+  }
+  timings["total_s"] = since(t_start);
+
+  Json manifest = Json::object();
+  manifest["ffvo_version"] = FFVO_VERSION;
+  manifest["command"] = "run";
+  manifest["input"] = input;
+  manifest["source"] = src->description();
+  manifest["model"] = model_path;
+  manifest["model_config"] = model::model_config_json(net.config());
+  manifest["isa"] = isa_name(active_isa());
+  manifest["cpu"] = cpu_features().brand;
+  manifest["threads"] = a.i("threads");
+  manifest["network_input"] = std::to_string(st.input_size.width) + "x" + std::to_string(st.input_size.height);
+  manifest["chunk_size"] = info.chunk_size;
+  manifest["overlap"] = info.overlap;
+  manifest["pose_head"] = a.str("pose-head");
+  manifest["resumed_chunks"] = (long long)st.chunks_skipped;
+  manifest["timings"] = timings;
+  manifest["peak_rss_mib"] = peak_rss_mib();
+  manifest["summary"] = summary;
+  write_file_atomic(out + "/manifest.json", manifest.dump(2) + "\n");
+  if (a.has("json")) std::printf("%s\n", manifest.dump(2).c_str());
+  log_info("done in %.1f s: %s/poses_kitti.txt", since(t_start), out.c_str());
+  return kExitOk;
+}
+
+}  // namespace
+}  // namespace ffvo::cli
+
+FFVO_COMMAND(run, "video or frames -> poses, map, render, metrics (the main job)", ffvo::cli::cmd_run);

@@ -1,0 +1,192 @@
+#include "run_backend.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "ffvo/map/voxel_map.h"
+#include "ffvo/postopt/metrics.h"
+#include "ffvo/runtime/error.h"
+#include "ffvo/viewer/camera.h"
+#include "ffvo/viewer/image.h"
+#include "ffvo/viewer/offscreen.h"
+#include "progress.h"
+
+namespace ffvo::cli {
+
+using postopt::ChunkData;
+using postopt::ChunkKind;
+
+BackendResult run_postopt(const postopt::ChunkStore& store, const postopt::PostoptOptions& opt,
+                          postopt::LoopRunner runner) {
+  postopt::PostoptOptions o = opt;
+  if (!runner) o.loops = false;
+  auto loader = [&store](int64_t id) { return store.read(ChunkKind::kSequential, id, postopt::kChunkAll); };
+  postopt::PostOptimizer po(o, loader, runner);
+  auto seq = store.entries_of(ChunkKind::kSequential);
+  if (seq.empty()) throw Error(store.dir() + ": no committed chunks to optimize");
+  for (size_t k = 0; k < seq.size(); ++k) {
+    if (seq[k]->id != int64_t(k))
+      throw Error(store.dir() + ": chunk " + std::to_string(k) + " is missing (found chunk " +
+                  std::to_string(seq[k]->id) + "); re-run with --resume to compute it");
+    po.add_chunk(store.read(*seq[k], postopt::kChunkAll));
+  }
+  BackendResult r;
+  r.report = po.finish().to_json();
+  r.poses = po.frame_poses();
+  r.chunk_to_world = po.chunk_to_world();
+  if (int64_t(r.poses.size()) != store.info().n_frames)
+    throw Error(store.dir() + ": chunks cover " + std::to_string(r.poses.size()) + " of " +
+                std::to_string(store.info().n_frames) + " frames");
+  return r;
+}
+
+namespace {
+double median_depth(const ChunkData& c) {
+  std::vector<float> z;
+  for (size_t i = 2; i < c.points.size(); i += 3 * 7)
+    if (std::isfinite(c.points[i]) && c.points[i] > 0) z.push_back(c.points[i]);
+  if (z.empty()) return 1.0;
+  std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
+  return z[z.size() / 2];
+}
+}  // namespace
+
+FusionResult fuse_map(const postopt::ChunkStore& store, const std::vector<postopt::Sim3>& chunk_to_world,
+                      double voxel, const map::FilterOptions& filter) {
+  auto seq = store.entries_of(ChunkKind::kSequential);
+  if (seq.size() != chunk_to_world.size())
+    throw Error(store.dir() + ": " + std::to_string(seq.size()) + " chunks but " +
+                std::to_string(chunk_to_world.size()) + " chunk transforms");
+  FusionResult res;
+  std::unique_ptr<map::VoxelMap> vm;
+  Progress progress("fusion", int64_t(seq.size()));
+  for (size_t k = 0; k < seq.size(); ++k) {
+    ChunkData c = store.read(*seq[k], postopt::kChunkAll);
+    if (!vm) {
+      res.voxel = voxel > 0 ? voxel : 0.01 * median_depth(c) * chunk_to_world[0].s;
+      vm = std::make_unique<map::VoxelMap>(res.voxel, filter);
+    }
+    // Frame f is fused from the chunk whose centre is nearest, so overlaps are fused once.
+    auto centre = [&](size_t j) { return 0.5 * double(seq[j]->frames.front() + seq[j]->frames.back()); };
+    const auto& T = chunk_to_world[k];
+    for (size_t f = 0; f < c.n_frames(); ++f) {
+      double fi = double(c.frames[f]);
+      if (k > 0 && std::abs(fi - centre(k - 1)) < std::abs(fi - centre(k))) continue;
+      if (k + 1 < seq.size() && std::abs(fi - centre(k + 1)) < std::abs(fi - centre(k))) continue;
+      map::PointMapView v;
+      v.width = c.width;
+      v.height = c.height;
+      v.frame = int32_t(c.frames[f]);
+      v.local_points = c.points.data() + f * c.pixels() * 3;
+      v.conf_logits = c.conf_logits.data() + f * c.pixels();
+      v.rgb = c.colors.empty() ? nullptr : c.colors.data() + f * c.pixels() * 3;
+      v.cam_to_world = T.matrix() * c.poses[f].matrix();
+      vm->add_frame(v);
+      ++res.frames;
+    }
+    progress.update(int64_t(k + 1));
+  }
+  progress.finish();
+  res.cloud = vm->extract();
+  res.voxels = vm->stats().voxels;
+  res.memory_mib = double(vm->memory_bytes()) / (1024.0 * 1024.0);
+  return res;
+}
+
+postopt::Trajectory select_ground_truth(const postopt::Trajectory& gt, const std::vector<int64_t>& gt_index,
+                                        const std::string& gt_path) {
+  postopt::Trajectory out;
+  for (int64_t i : gt_index) {
+    if (i >= int64_t(gt.size()))
+      throw file_error(gt_path, "has " + std::to_string(gt.size()) + " poses but the input has frame " +
+                                    std::to_string(i));
+    out.poses.push_back(gt.poses[size_t(i)]);
+    if (gt.has_timestamps()) out.timestamps.push_back(gt.timestamps[size_t(i)]);
+  }
+  return out;
+}
+
+namespace {
+Json stats_json(const postopt::ErrorStats& s) {
+  Json j = Json::object();
+  j["rmse"] = s.rmse;
+  j["mean"] = s.mean;
+  j["median"] = s.median;
+  j["std"] = s.std;
+  j["min"] = s.min;
+  j["max"] = s.max;
+  j["n"] = (unsigned long long)s.n;
+  return j;
+}
+}  // namespace
+
+Json trajectory_metrics(const postopt::Trajectory& est, const postopt::Trajectory& gt) {
+  using namespace postopt;
+  Json m = Json::object();
+  Sim3 S = alignment_transform(est, gt, Alignment::kSim3);
+  Trajectory aligned = apply_alignment(est, S);
+  m["ate_sim3_m"] = stats_json(error_stats(ape_errors(gt, aligned, PoseRelation::kTranslation)));
+  m["sim3_scale"] = S.s;
+  if (est.size() > 1) {
+    IdPairs pairs = rpe_pairs(aligned, 1, DeltaUnit::kFrames, false);
+    m["rpe_trans_m_delta1"] = stats_json(error_stats(rpe_errors(gt, aligned, pairs, PoseRelation::kTranslation)));
+    m["rpe_rot_deg_delta1"] = stats_json(error_stats(rpe_errors(gt, aligned, pairs, PoseRelation::kRotationAngleDeg)));
+  }
+  m["gt_path_length_m"] = path_length(gt);
+  m["frames"] = (unsigned long long)est.size();
+  return m;
+}
+
+void render_top_down(const std::string& path, const map::Cloud& cloud, const postopt::Trajectory& est,
+                     const postopt::Trajectory* gt, const postopt::Sim3& to_gt, int width, int height) {
+  std::vector<float> xyz(cloud.size() * 3);
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    Eigen::Vector3d p = to_gt * cloud.positions[i].cast<double>();
+    for (int c = 0; c < 3; ++c) xyz[i * 3 + size_t(c)] = float(p[c]);
+  }
+  std::vector<uint8_t> rgb;
+  for (const auto& c : cloud.colors) rgb.insert(rgb.end(), c.begin(), c.end());
+  auto arrays = [](const postopt::Trajectory& t, const postopt::Sim3& S, std::vector<double>* pos,
+                   std::vector<double>* rot) {
+    for (const auto& p : t.poses) {
+      Eigen::Isometry3d q = S.apply_to_pose(p);
+      for (int c = 0; c < 3; ++c) pos->push_back(q.translation()[c]);
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) rot->push_back(q.linear()(r, c));
+    }
+  };
+  std::vector<double> ep, er, gp, gr;
+  arrays(est, to_gt, &ep, &er);
+  viewer::Scene scene;
+  scene.points.count = cloud.size();
+  scene.points.xyz = xyz.data();
+  scene.points.rgb = rgb.size() == xyz.size() ? rgb.data() : nullptr;
+  scene.points.confidence = cloud.confidence.size() == cloud.size() ? cloud.confidence.data() : nullptr;
+  viewer::TrajectoryView te;
+  te.count = est.size();
+  te.positions = ep.data();
+  te.rotations = er.data();
+  te.rgb = viewer::kEstimateColour;
+  te.label = "ESTIMATE";
+  scene.trajectories.push_back(te);
+  if (gt) {
+    arrays(*gt, postopt::Sim3::identity(), &gp, &gr);
+    viewer::TrajectoryView tg;
+    tg.count = gt->size();
+    tg.positions = gp.data();
+    tg.rotations = gr.data();
+    tg.rgb = viewer::kGroundTruthColour;
+    tg.label = "GROUND TRUTH";
+    scene.trajectories.push_back(tg);
+  }
+  scene.up = viewer::up_from_rotations(scene.trajectories[gt ? 1 : 0], scene.up);
+  viewer::TopDownSpec spec;
+  spec.up = scene.up;
+  viewer::Camera cam = viewer::top_down_camera(scene, spec, width, height);
+  viewer::RenderOptions ro;
+  ro.point_size = 2.0f;
+  viewer::Image img = viewer::render_offscreen(scene, cam, ro);
+  viewer::write_png(path, img);
+}
+
+}  // namespace ffvo::cli
