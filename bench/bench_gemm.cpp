@@ -139,6 +139,14 @@ void bench_block(Type type, const Shape& s, ThreadPool* pool, int threads, int r
   if (type == Type::Int8) {
     impls.push_back({std::string("ffvo ") + gemm_kernel_name(wt),
                      [&] { linear_q(rows, packed, c.data(), s.n, Epilogue{}, pool); }});
+    if (set_amx_enabled(true)) {  // the opt-in AMX kernel on the same packed weights
+      impls.push_back({std::string("ffvo ") + gemm_kernel_name(wt), [&] {
+                         set_amx_enabled(true);
+                         linear_q(rows, packed, c.data(), s.n, Epilogue{}, pool);
+                         set_amx_enabled(false);
+                       }});
+    }
+    set_amx_enabled(false);
     impls.push_back({"ffvo linear() incl. quantize",
                      [&] { linear(a.data(), s.k, s.m, packed, c.data(), s.n, Epilogue{}, pool); }});
   } else if (type == Type::Bf16 && active_isa() >= Isa::Bf16) {

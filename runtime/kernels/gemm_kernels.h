@@ -73,6 +73,7 @@ bool gemm_kernels_avx512(WeightType t, GemmKernel* out);
 bool gemm_kernels_vnni(WeightType t, GemmKernel* out);
 bool gemm_kernels_bf16(WeightType t, GemmKernel* out);
 bool gemm_kernel_u8s8_avx512(GemmKernel* out);  // AVX-512 without VNNI (vpmaddwd widening)
+bool gemm_kernel_u8s8_amx(GemmKernel* out);     // false when AMX is absent or not permitted
 
 void quant_rows_generic(const float* x, int64_t ld, int64_t m0, int64_t m1, int64_t k,
                         const QuantizedRows* out);

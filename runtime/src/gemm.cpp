@@ -37,11 +37,24 @@ bool bf16_dot_wanted() {
   return auto_dot;
 }
 
+std::atomic<int> g_amx{-1};  // -1: from FFVO_AMX
+
+bool amx_wanted() {
+  int v = g_amx.load(std::memory_order_relaxed);
+  if (v < 0) {
+    const char* s = std::getenv("FFVO_AMX");
+    v = s && *s && *s != '0';
+    g_amx.store(v, std::memory_order_relaxed);
+  }
+  return v != 0;
+}
+
 GemmKernel select_kernel(WeightType t) {
   const Isa isa = active_isa();
   GemmKernel k;
   bool found = false;
 #if defined(__x86_64__)
+  if (!found && isa >= Isa::Bf16 && t == WeightType::S8 && amx_wanted()) found = gemm_kernel_u8s8_amx(&k);
   if (!found && isa >= Isa::Bf16 && (t != WeightType::BF16 || bf16_dot_wanted()))
     found = gemm_kernels_bf16(t, &k);
   if (!found && isa >= Isa::Vnni) found = gemm_kernels_vnni(t, &k);
@@ -78,13 +91,15 @@ int64_t round_up(int64_t x, int64_t a) { return (x + a - 1) / a * a; }
 // chunks only when there are too few tasks to keep every thread busy.
 int64_t chunk_rows(int64_t m, int64_t row_bytes, int mr, int64_t panels, int threads) {
   const int64_t budget = int64_t(1) << 20;
+  const int64_t step = mr > 1 ? mr : 1;
+  const int64_t cap = step > 6 ? round_up(kTaskRowsMax, step) : kTaskRowsMax;
   int64_t mc_max = budget / (row_bytes > 0 ? row_bytes : 1);
-  mc_max = mc_max / 6 * 6;
-  if (mc_max > kTaskRowsMax) mc_max = kTaskRowsMax;
-  if (mc_max < 6) mc_max = 6;
+  if (mc_max > cap) mc_max = cap;
+  mc_max = mc_max / step * step;
+  if (mc_max < step) mc_max = step;
   int64_t chunks = (m + mc_max - 1) / mc_max;
-  while (chunks * panels < 4 * threads && (m + chunks) / (chunks + 1) >= 6) ++chunks;
-  int64_t mc = round_up((m + chunks - 1) / chunks, mr > 1 ? 6 : 1);
+  while (chunks * panels < 4 * threads && (m + chunks) / (chunks + 1) >= step) ++chunks;
+  int64_t mc = round_up((m + chunks - 1) / chunks, step);
   return mc < m ? mc : m;
 }
 
@@ -219,5 +234,15 @@ void linear_q_s32(const QuantizedRows& a, const PackedLinear& w, int32_t* acc, i
 const char* gemm_kernel_name(WeightType t) { return select_kernel(t).name; }
 
 void set_bf16_path(Bf16Path p) { g_bf16_path.store(int(p), std::memory_order_relaxed); }
+
+bool set_amx_enabled(bool on) {
+  g_amx.store(on ? 1 : 0, std::memory_order_relaxed);
+#if defined(__x86_64__)
+  GemmKernel k;
+  return on && active_isa() >= Isa::Bf16 && gemm_kernel_u8s8_amx(&k);
+#else
+  return false;
+#endif
+}
 
 }  // namespace ffvo

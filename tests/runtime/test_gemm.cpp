@@ -190,7 +190,7 @@ TEST(Gemm, ReportsLevelAndKernels) {
   std::printf("\n");
   const std::string s8 = gemm_kernel_name(WeightType::S8);
   if (active_isa() >= Isa::Vnni) {
-    EXPECT_NE(s8.find("vnni"), std::string::npos);
+    EXPECT_TRUE(s8.find("vnni") != std::string::npos || s8.find("amx") != std::string::npos) << s8;
   }
   if (active_isa() >= Isa::Bf16) {
     set_bf16_path(Bf16Path::Dot);
@@ -454,5 +454,48 @@ TEST(Gemm, NoHeapAllocationAfterWarmUp) {
     linear(a.data(), k, m / 2, L.packed, c.data(), n, ep, &pool);  // smaller shapes reuse it too
     g_count_allocs = false;
     EXPECT_EQ(g_allocs, 0) << weight_type_name(t);
+  }
+}
+
+// AMX (opt-in) must give the VNNI kernel's int32 sums and therefore bitwise the same outputs,
+// including K tails (< 64 k), partial 32-row blocks and all epilogues; skipped without AMX.
+TEST(Gemm, Int8AmxMatchesVnniBitwise) {
+  if (!set_amx_enabled(true)) {
+    set_amx_enabled(false);
+    GTEST_SKIP() << "AMX not used at isa " << isa_name(active_isa());
+  }
+  const std::string amx_name = gemm_kernel_name(WeightType::S8);
+  set_amx_enabled(false);
+  EXPECT_NE(amx_name.find("amx"), std::string::npos);
+  ThreadPool pool(3);
+  const Shape shapes[] = {{64, 130, 1024}, {100, 64, 70}, {33, 67, 588}, {32, 64, 64},
+                          {31, 64, 128},  {97, 300, 130}, {200, 129, 1027}, {5, 70, 256}};
+  uint32_t seed = 400;
+  for (const Shape& s : shapes) {
+    const Layer L = make_layer(WeightType::S8, s.n, s.k, true, seed);
+    const auto a = random_acts(s.m, s.k, seed + 1);
+    RowsBuf qb(s.m, s.k);
+    quantize_rows(a.data(), s.k, s.m, s.k, &qb.rows, nullptr);
+    std::vector<int32_t> acc_v(size_t(s.m * s.n)), acc_a(acc_v.size());
+    std::vector<float> c_v(acc_v.size()), c_a(acc_v.size());
+    Epilogue ep;
+    ep.act = Activation::Gelu;
+    linear_q_s32(qb.rows, L.packed, acc_v.data(), s.n, &pool);
+    linear_q(qb.rows, L.packed, c_v.data(), s.n, ep, &pool);
+    set_amx_enabled(true);
+    linear_q_s32(qb.rows, L.packed, acc_a.data(), s.n, &pool);
+    linear_q(qb.rows, L.packed, c_a.data(), s.n, ep, nullptr);
+    set_amx_enabled(false);
+    for (int64_t i = 0; i < s.m; ++i)
+      for (int64_t j = 0; j < s.n; ++j) {
+        int64_t want = 0;
+        for (int64_t k = 0; k < s.k; ++k)
+          want += int64_t(int(qb.q[size_t(i * qb.rows.ld + k)]) - qb.zero[size_t(i)]) * L.w_s8[size_t(j * s.k + k)];
+        ASSERT_EQ(acc_a[size_t(i * s.n + j)], want) << amx_name << " M=" << s.m << " N=" << s.n
+                                                    << " K=" << s.k << " at " << i << "," << j;
+      }
+    EXPECT_EQ(acc_v, acc_a);
+    EXPECT_EQ(0, std::memcmp(c_v.data(), c_a.data(), c_v.size() * 4)) << "M=" << s.m << " K=" << s.k;
+    ++seed;
   }
 }

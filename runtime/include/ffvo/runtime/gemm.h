@@ -156,6 +156,12 @@ void quantize_rows(const float* x, int64_t ld, int64_t m, int64_t k, QuantizedRo
 enum class Bf16Path : uint8_t { Auto = 0, Dot = 1, Widen = 2 };
 void set_bf16_path(Bf16Path p);
 
+// S8 layers through AMX (TDPBUSD) at the Bf16 level when the CPU has AMX-INT8 and Linux grants
+// the tile state: the same int32 sums as VNNI, bit for bit. Opt-in for now (new code, measured
+// 1.5-2.5x VNNI in oneDNN on this host): FFVO_AMX=1 or set_amx_enabled(true). Returns whether
+// AMX will be used.
+bool set_amx_enabled(bool on);
+
 // Name of the microkernel linear() uses for t at the active ISA level, e.g.
 // "gemm_u8s8_s32_6x64c4_vnni" (for logs and benchmarks).
 const char* gemm_kernel_name(WeightType t);
