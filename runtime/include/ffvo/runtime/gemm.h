@@ -124,7 +124,8 @@ struct Epilogue {
   int64_t ld_bf16 = 0;
 };
 
-// C[M][ldc] = epilogue(A[M][lda] · Wᵀ). A is f32 for every weight type (S8: quantized per
+// C[M][ldc] = epilogue(A[M][lda] · Wᵀ). `pool` may be null (serial); it must not be the pool
+// whose task is calling linear() (ThreadPool::run is not re-entrant). A is f32 for every weight type (S8: quantized per
 // token inside, BF16 at the Bf16 level: rounded to bf16 inside). C may be null when the
 // epilogue writes bf16_out. M == 0 does nothing. Throws ffvo::Error on bad arguments
 // (lda < K, ldc < N, empty layer).
