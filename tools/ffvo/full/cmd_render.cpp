@@ -163,7 +163,7 @@ void add_options(Args& a, bool window) {
       .option("export-every", "100", "export every N-th frame")
       .option("save-cloud", "", "write the (synthesized / filtered) cloud to this .ply or .pcd")
       .option("sor", "", "statistical outlier removal NEIGHBOURS,STD_RATIO, e.g. 20,2.0")
-      .option("view", window ? "top" : "top", "top, chase or orbit")
+      .option("view", "top", "top, chase or orbit")
       .option("frame", "0", "frame the chase view follows / the orbit centres on (with --orbit-frame)")
       .flag("orbit-frame", "orbit around --frame instead of the content's centre")
       .option("yaw", "-60", "orbit yaw, degrees")
