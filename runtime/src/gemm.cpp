@@ -1,10 +1,14 @@
 // GEMM driver: picks the kernel for the active ISA level, prepares the activations (per-token
 // u8 quantization, bf16 rounding) in per-thread scratch, and splits the work into tasks of
 // (row chunk × 64-column panel) claimed by the thread pool.
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
+#include <mutex>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "ffvo/runtime/arena.h"
 #include "ffvo/runtime/error.h"
@@ -62,11 +66,16 @@ GemmKernel select_kernel(WeightType t) {
   if (!found && isa >= Isa::Avx2) found = gemm_kernels_avx2(t, &k);
 #endif
   if (!found) gemm_kernels_generic(t, &k);
-  if (verbose()) {
-    static std::atomic<bool> logged[4][5][2];
-    if (!logged[int(t)][int(isa)][k.a_kind == AKind::BF16].exchange(true))
+  if (verbose()) {  // once per (weight type, isa, kernel); the names are string literals
+    static std::mutex mu;
+    static std::vector<std::pair<int, const char*>> logged;
+    std::lock_guard<std::mutex> lk(mu);
+    const std::pair<int, const char*> key{int(t) * 8 + int(isa), k.name};
+    if (std::find(logged.begin(), logged.end(), key) == logged.end()) {
+      logged.push_back(key);
       std::fprintf(stderr, "ffvo: gemm %s weights at isa %s -> %s\n", weight_type_name(t),
                    isa_name(isa), k.name);
+    }
   }
   return k;
 }
