@@ -33,9 +33,18 @@ def pd_config():
     return PoseDecoderConfig(**TRAIN_PD).validate()
 
 
+def _is_pose_mlp(name):
+    """The ReLU MLPs that turn a token into a pose (and the linear feeding them): with std 0.02 their
+    activations shrink ~5x per layer, so fc_t / fc_rot barely received gradient (a stage-B test run had
+    the relative-pose loss flat for 40 steps while the one-linear aux head learned)."""
+    return (name.startswith(("camera_head.", "pose_decoder.head.")) or
+            name in ("camera_decoder.linear_out.weight", "pose_decoder.linear_out.weight"))
+
+
 def init_for_training(module, prefix=""):
-    """From-scratch init: linears trunc-normal 0.02, LayerNorm (1, 0), LayerScale 0.1, tokens 0.02,
-    cam_embed 0 (spec/ffvo.md), rotation heads biased to the identity, translation heads at 0."""
+    """From-scratch init: linears trunc-normal 0.02 (pose MLPs 1/sqrt(fan_in)), LayerNorm (1, 0),
+    LayerScale 0.1, tokens 0.02, cam_embed 0 (spec/ffvo.md), rotation heads biased to the identity,
+    translation heads at 0."""
     with torch.no_grad():
         for name, p in module.named_parameters():
             full = prefix + name
@@ -51,6 +60,8 @@ def init_for_training(module, prefix=""):
                 p.fill_(1.0)
             elif p.dim() == 1:
                 p.zero_()
+            elif _is_pose_mlp(full):
+                torch.nn.init.trunc_normal_(p, std=p.shape[1] ** -0.5)
             else:
                 torch.nn.init.trunc_normal_(p, std=0.02)
             if full.endswith("fc_t.weight"):
