@@ -13,7 +13,15 @@ cmp "$TMP/top.png" "$TMP/top2.png"
 "$FFVO" render --cloud "$TMP/c.ply" --gt "$GT" --color height --width 640 --height 360 --out "$TMP/h.png"
 "$FFVO" render --cloud "$TMP/c.ply" --gt "$GT" --color confidence --view chase --frame 1000 --width 640 --height 360 --out "$TMP/chase.png"
 "$FFVO" render --cloud "$TMP/c.ply" --gt "$GT" --color frame --view orbit --max-points 50000 --width 640 --height 360 --out "$TMP/orbit.png" | grep -q "level of detail"
-for f in top h chase orbit; do
+# The streaming path: 40 frames of point maps ray cast in the synthetic street, fused, with
+# per-frame aligned point maps exported.
+head -40 "$GT" > "$TMP/gt40.txt"
+"$FFVO" render --gt "$TMP/gt40.txt" --synth-stream --synth-width 128 --synth-height 40 --chunk 8 \
+  --export-frames "$TMP/frames" --export-every 10 --save-cloud "$TMP/fused.ply" --width 320 --height 200 \
+  --out "$TMP/fused.png" | grep -q "stream: 40 frames"
+for k in 000000 000010 000020 000030; do test -s "$TMP/frames/frame_$k.ply"; done
+test -s "$TMP/fused.ply"
+for f in top h chase orbit fused; do
   test -s "$TMP/$f.png" || { echo "FAIL: $f.png missing"; exit 1; }
 done
 echo ok

@@ -37,6 +37,9 @@ struct WindowViewer::Impl {
   std::unique_ptr<Renderer> renderer;
   bool dragging = false, panning = false;
   double last_x = 0, last_y = 0, last_time = 0;
+  // The fitted top-down camera for a framebuffer size (fitting walks every point).
+  int fit_w = 0, fit_h = 0;
+  Camera fit;
 };
 
 WindowViewer::WindowViewer(const Scene& s, const RenderOptions& opt, const WindowOptions& wopt)
@@ -131,8 +134,11 @@ Camera WindowViewer::camera() const {
     }
     case ViewMode::kTopDown:
     default: {
-      TopDownSpec fit = top_;
-      const Camera base = top_down_camera(scene_, fit, w, h);
+      if (impl_->fit_w != w || impl_->fit_h != h) {
+        impl_->fit = top_down_camera(scene_, top_, w, h);
+        impl_->fit_w = w, impl_->fit_h = h;
+      }
+      const Camera& base = impl_->fit;
       TopDownSpec t = top_;
       t.fit = false;
       t.metres_per_pixel = base.metres_per_pixel / top_zoom_;

@@ -220,6 +220,8 @@ int render_or_view(int argc, char** argv, bool window) {
   map::Cloud cloud;
   const int n_sources = !a.str("cloud").empty() + a.has("synth-points") + a.has("synth-stream");
   if (n_sources > 1) throw Error("use one of --cloud, --synth-points and --synth-stream");
+  if (!a.str("export-frames").empty() && !a.has("synth-stream"))
+    throw Error("--export-frames needs --synth-stream (frames exist only in the stream)");
   viewer::Vec3 up{0, 0, 1};
   viewer::TrajectoryView first_view;
   first_view.count = first.poses.size();
@@ -232,7 +234,7 @@ int render_or_view(int argc, char** argv, bool window) {
     if (a.has("synth-stream")) {
       cloud = fuse_synthetic_stream(first, up, a);
     } else {
-      const long long n = std::stoll(a.str("synth-points"));
+      const long long n = a.i("synth-points");
       if (n < 1) throw Error("--synth-points must be positive");
       std::vector<Eigen::Vector3d> path;
       for (size_t i = 0; i < first.poses.size(); ++i)
@@ -287,7 +289,7 @@ int render_or_view(int argc, char** argv, bool window) {
   const int width = a.i("width"), height = a.i("height");
   opt.line_width = a.str("line-width").empty() ? float(std::max(2.0, 3.0 * height / 1080.0))
                                                : float(a.f("line-width"));
-  const long long budget = std::stoll(a.str("max-points"));
+  const long long budget = a.i("max-points");
   if (budget < 0) throw Error("--max-points must not be negative");
   opt.point_budget = size_t(budget);
   const int every = a.i("frustums-every");
