@@ -1,6 +1,12 @@
 #!/usr/bin/env bash
 # Configures and builds into ./build (Release, -j2 by default: these machines have 2 cores).
+# FFVO_BUILD_TARGET=ffvo builds only the CLI; extra arguments go to the configure step.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cmake -S . -B "${FFVO_BUILD_DIR:-build}" -DCMAKE_BUILD_TYPE=Release "$@" > /dev/null
-cmake --build "${FFVO_BUILD_DIR:-build}" -j"${FFVO_JOBS:-2}"
+dir="${FFVO_BUILD_DIR:-build}"
+cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Release "$@" > /dev/null
+if [ -n "${FFVO_BUILD_TARGET:-}" ]; then
+  cmake --build "$dir" -j"${FFVO_JOBS:-2}" --target "$FFVO_BUILD_TARGET"
+else
+  cmake --build "$dir" -j"${FFVO_JOBS:-2}"
+fi

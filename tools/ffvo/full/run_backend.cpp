@@ -180,8 +180,17 @@ void render_top_down(const std::string& path, const map::Cloud& cloud, const pos
     scene.trajectories.push_back(tg);
   }
   scene.up = viewer::up_from_rotations(scene.trajectories[gt ? 1 : 0], scene.up);
+  // Frame the view on the trajectories (with room around them for the map), not on the whole
+  // cloud: a few far points (sky leaking through the confidence filter) would otherwise shrink
+  // the drive to a dot.
   viewer::TopDownSpec spec;
   spec.up = scene.up;
+  viewer::Scene path_only = scene;
+  path_only.points = viewer::PointsView();
+  viewer::Camera fit = viewer::top_down_camera(path_only, spec, width, height);
+  spec.fit = false;
+  spec.centre = fit.centre;
+  spec.metres_per_pixel = fit.metres_per_pixel * 1.25;
   viewer::Camera cam = viewer::top_down_camera(scene, spec, width, height);
   viewer::RenderOptions ro;
   ro.point_size = 2.0f;
