@@ -168,26 +168,8 @@ void MeshRenderer::render(const MeshFrame& f, const std::vector<int>& meshes) {
   gl_.ClearDepth(1.0);
   gl_.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
 
-  // Sky: no depth test or write, so meshes always draw over it.
-  gl_.Disable(GL_DEPTH_TEST);
-  gl_.DepthMask(GL_FALSE);
-  gl_.Disable(GL_CULL_FACE);
-  gl_.UseProgram(sky_program_);
-  gl_.UniformMatrix4fv(loc(gl_, sky_program_, "u_frag_to_ray"), 1, GL_FALSE, f.frag_to_ray);
-  gl_.Uniform3f(loc(gl_, sky_program_, "u_zenith"), f.sky_zenith[0], f.sky_zenith[1],
-                f.sky_zenith[2]);
-  gl_.Uniform3f(loc(gl_, sky_program_, "u_horizon"), f.sky_horizon[0], f.sky_horizon[1],
-                f.sky_horizon[2]);
-  gl_.Uniform3f(loc(gl_, sky_program_, "u_ground"), f.sky_ground[0], f.sky_ground[1],
-                f.sky_ground[2]);
-  gl_.Uniform3f(loc(gl_, sky_program_, "u_sun"), f.sun_direction[0], f.sun_direction[1],
-                f.sun_direction[2]);
-  gl_.Uniform1f(loc(gl_, sky_program_, "u_cloud_cover"), f.cloud_cover);
-  gl_.Uniform2f(loc(gl_, sky_program_, "u_cloud_offset"), f.cloud_offset[0], f.cloud_offset[1]);
-  gl_.BindVertexArray(sky_vao_);
-  gl_.DrawArrays(GL_TRIANGLES, 0, 3);
-
   gl_.Enable(GL_DEPTH_TEST);
+  gl_.Disable(GL_CULL_FACE);
   gl_.DepthFunc(GL_LESS);
   gl_.DepthMask(GL_TRUE);
   gl_.UseProgram(mesh_program_);
@@ -216,7 +198,27 @@ void MeshRenderer::render(const MeshFrame& f, const std::vector<int>& meshes) {
     gl_.BindVertexArray(m.vao);
     gl_.DrawElements(GL_TRIANGLES, m.index_count, GL_UNSIGNED_INT, nullptr);
   }
+  // Sky last, at the far plane with a depth test: its (costly) shader runs only on pixels no
+  // mesh covered.
+  gl_.DepthFunc(GL_LEQUAL);
+  gl_.DepthMask(GL_FALSE);
+  gl_.UseProgram(sky_program_);
+  gl_.UniformMatrix4fv(loc(gl_, sky_program_, "u_frag_to_ray"), 1, GL_FALSE, f.frag_to_ray);
+  gl_.Uniform3f(loc(gl_, sky_program_, "u_zenith"), f.sky_zenith[0], f.sky_zenith[1],
+                f.sky_zenith[2]);
+  gl_.Uniform3f(loc(gl_, sky_program_, "u_horizon"), f.sky_horizon[0], f.sky_horizon[1],
+                f.sky_horizon[2]);
+  gl_.Uniform3f(loc(gl_, sky_program_, "u_ground"), f.sky_ground[0], f.sky_ground[1],
+                f.sky_ground[2]);
+  gl_.Uniform3f(loc(gl_, sky_program_, "u_sun"), f.sun_direction[0], f.sun_direction[1],
+                f.sun_direction[2]);
+  gl_.Uniform1f(loc(gl_, sky_program_, "u_cloud_cover"), f.cloud_cover);
+  gl_.Uniform2f(loc(gl_, sky_program_, "u_cloud_offset"), f.cloud_offset[0], f.cloud_offset[1]);
+  gl_.BindVertexArray(sky_vao_);
+  gl_.DrawArrays(GL_TRIANGLES, 0, 3);
+
   gl_.BindVertexArray(0);
+  gl_.DepthMask(GL_TRUE);
   check("render");
 }
 

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <future>
 #include <string>
@@ -132,11 +131,6 @@ SequenceStats generate_sequence(gl::OffscreenContext& ctx, const SequenceOptions
   WorldMesh world(city.warp, textures);
   build_city(city, i0 - margin, i1 + margin, j0 - margin, j1 + margin, &world);
 
-  if (std::getenv("FFVO_SYNTH_DEBUG")) {
-    std::vector<size_t> per(kMaterialCount, 0);
-    for (const auto& [key, ch] : world.chunks()) per[ch.material] += ch.indices.size() / 3;
-    for (int m = 0; m < kMaterialCount; ++m) std::fprintf(stderr, "material %d: %zu triangles\n", m, per[size_t(m)]);
-  }
   const Intrinsics k = intrinsics_from_hfov(o.width, o.height, o.hfov_deg);
   ctx.make_current();
   SceneRenderer renderer(ctx.gl(), k, o.supersample, world, textures, make_atmosphere(seed, o.split));

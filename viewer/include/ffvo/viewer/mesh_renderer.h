@@ -65,7 +65,7 @@ class MeshRenderer {
                int texture);
   size_t mesh_count() const { return meshes_.size(); }
 
-  // Sky pass, then the listed meshes with depth testing.
+  // The listed meshes with depth testing, then the sky wherever none was drawn.
   void render(const MeshFrame& frame, const std::vector<int>& meshes);
 
   // Read back the last frame, top row first: RGBA8 (width*height*4) and view z (width*height).
