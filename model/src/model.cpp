@@ -43,7 +43,8 @@ void pixel_shuffle(const float* raw, int h, int w, int p, int ch, float* out) {
 Model::Model(const std::string& blob_path, const ModelOptions& opts) {
   if (opts.threads > 0) own_pool_ = std::make_unique<ThreadPool>(opts.threads);
   ctx_.pool = own_pool_ ? own_pool_.get() : &ThreadPool::global();
-  ctx_.arena = &arena_;
+  arena_ = std::make_unique<Arena>();
+  ctx_.arena = arena_.get();
   weights_ = std::make_unique<ModelWeights>(blob_path, ctx_.pool);
   if (opts.attention == "f32") {
     ctx_.attn = AttnPrecision::F32;
@@ -107,10 +108,10 @@ void Model::encode_frame(const float* img, const Geometry& g, float* dec_row,
   const int64_t d = c.enc_dim, ld_dec = 2 * c.dec_dim, kdim = c.patch_dim();
   const int p = c.patch_size, nreg = c.enc_registers;
   const int64_t plane = int64_t(g.height) * g.width;
-  Arena::Mark mark = arena_.mark();
+  Arena::Mark mark = arena_->mark();
 
   // Patch vectors ordered (channel, ky, kx), ImageNet-normalised with a true division.
-  float* patches = arena_.alloc_n<float>(size_t(g.p * kdim));
+  float* patches = arena_->alloc_n<float>(size_t(g.p * kdim));
   for (int r = 0; r < g.h; ++r)
     for (int col = 0; col < g.w; ++col) {
       float* dst = patches + (int64_t(r) * g.w + col) * kdim;
@@ -121,7 +122,7 @@ void Model::encode_frame(const float* img, const Geometry& g, float* dec_row,
             *dst++ = (src[kx] - pw.image_mean[ch]) / pw.image_std[ch];
         }
     }
-  float* tok = arena_.alloc_n<float>(size_t(g.s_enc * d));
+  float* tok = arena_->alloc_n<float>(size_t(g.s_enc * d));
   float* ptok = tok + (1 + nreg) * d;
   linear_rows(ctx_, patches, kdim, g.p, pw.patch_embed, ptok, d);
   emit(ro, "enc.patch_embed", -2, ptok, g.p, d, d);
@@ -139,7 +140,7 @@ void Model::encode_frame(const float* img, const Geometry& g, float* dec_row,
     emit(ro, "enc.block." + std::to_string(i), -2, tok, g.s_enc, d, d);
   }
   if (ro.hook) {
-    float* normed = arena_.alloc_n<float>(size_t(g.s_enc * d));
+    float* normed = arena_->alloc_n<float>(size_t(g.s_enc * d));
     layer_norm_rows(tok, d, normed, d, g.s_enc, d, pw.encoder_norm.w, pw.encoder_norm.b,
                     c.ln_eps, ctx_.pool);
     emit(ro, "enc.norm", -2, normed, g.s_enc, d, d);
@@ -151,7 +152,7 @@ void Model::encode_frame(const float* img, const Geometry& g, float* dec_row,
   for (int r = 0; r < nreg_dec; ++r)
     std::memcpy(dec_row + r * ld_dec, pw.dec_registers + int64_t(r) * c.dec_dim,
                 sizeof(float) * size_t(c.dec_dim));
-  arena_.reset(mark);
+  arena_->reset(mark);
 }
 
 void Model::run_decoder(float* feat, const Geometry& g, const RunOptions& ro) {
@@ -210,10 +211,10 @@ void Model::run_heads(const float* feat, const Geometry& g, ChunkOutput* out,
   const RopeTable& rope = rope2d_for(g.h, g.w, c.dec_registers, 0, int(hd / c.head_heads));
   for (int t = 0; t < g.t; ++t) {
     const float* fr = feat + int64_t(t) * g.s * ld;
-    Arena::Mark mark = arena_.mark();
-    float* y = arena_.alloc_n<float>(size_t(g.p * std::max<int64_t>(hd, c.cam_dim)));
-    float* raw = arena_.alloc_n<float>(size_t(g.p * 3 * p * p));
-    float* shuffled = arena_.alloc_n<float>(size_t(pix * 3));
+    Arena::Mark mark = arena_->mark();
+    float* y = arena_->alloc_n<float>(size_t(g.p * std::max<int64_t>(hd, c.cam_dim)));
+    float* raw = arena_->alloc_n<float>(size_t(g.p * 3 * p * p));
+    float* shuffled = arena_->alloc_n<float>(size_t(pix * 3));
 
     head_decoder_forward(ctx_, pw.point_decoder, c, rope, fr, ld, g.s, y);
     emit(ro, "point_decoder.out", t, y, g.p, hd, hd);
@@ -251,8 +252,43 @@ void Model::run_heads(const float* feat, const Geometry& g, ChunkOutput* out,
       for (int64_t r = c.dec_registers; r < g.s; ++r) acc += fr[r * ld + j];
       pooled[j] = float(acc / double(g.p));
     }
-    arena_.reset(mark);
+    arena_->reset(mark);
   }
+}
+
+// An upper bound of the scratch one run() holds at once (the arena rounds every allocation to
+// 64 bytes; the margin covers that and the small per-frame buffers).
+size_t Model::plan_arena_bytes(const Geometry& g) const {
+  const Pi3Config& c = config().pi3;
+  const double f = 4.0, t = g.t, s = double(g.s), chunk = double(ctx_.row_chunk);
+  const double d = c.dec_dim;
+  const double feat = t * s * 2 * d * f;
+  auto block = [&](double rows, double width, double mlp) {
+    // q/k/v + attention output of all rows, or LN scratch + MLP hidden of one chunk
+    return std::max(rows * 4 * width * f + chunk * width * f,
+                    chunk * width * f + chunk * mlp * f);
+  };
+  double phase = block(t * s, d, c.dec_mlp_dim);
+  phase = std::max(phase, block(double(g.s_enc), c.enc_dim, c.enc_mlp_dim) +
+                              2 * double(g.s_enc) * c.enc_dim * f + double(g.p) * c.patch_dim() * f);
+  phase = std::max(phase, 2 * s * c.head_dim * f + s * 3 * c.patch_size * c.patch_size * f +
+                              double(g.height) * g.width * 3 * f + block(s, c.head_dim, c.head_mlp_dim));
+  if (config().has_pose_decoder) {
+    const PoseDecoderConfig& pd = config().pd;
+    const double m = pd.cam_tokens(), l = s + m, dp = pd.dim;
+    const double z = t * l * dp * f;
+    const double frame = block(std::min(t, std::max(1.0, 2 * chunk / l)) * l, dp, pd.mlp_dim);
+    const double temporal = 3 * t * m * dp * f + t * l * 2 * dp * f + chunk * dp * f +
+                            t * m * pd.mlp_dim * f + 2 * t * m * 8;
+    phase = std::max(phase, z + std::max(frame, temporal) + t * (dp + pd.head_width) * f * 2);
+  }
+  return size_t(feat + phase) + (size_t(16) << 20);
+}
+
+void Model::reserve_arena(size_t bytes) {
+  if (arena_->capacity() >= bytes) return;
+  arena_ = std::make_unique<Arena>(bytes);  // nothing is live between runs
+  ctx_.arena = arena_.get();
 }
 
 ChunkOutput Model::run(const float* frames, int t, int height, int width, const RunOptions& ro) {
@@ -283,9 +319,10 @@ ChunkOutput Model::run(const float* frames, int t, int height, int width, const 
   if (has_pi3_camera()) out.pi3_poses.resize(size_t(t));
 
   const double t0 = now_s();
-  arena_.reset();
+  reserve_arena(plan_arena_bytes(g));
+  arena_->reset();
   const int64_t ld = 2 * c.dec_dim;
-  float* feat = arena_.alloc_n<float>(size_t(t * g.s * ld));
+  float* feat = arena_->alloc_n<float>(size_t(t * g.s * ld));
   const int64_t img_size = 3 * pix;
   for (int f = 0; f < t; ++f) {
     StageHook frame_hook;
@@ -315,8 +352,8 @@ ChunkOutput Model::run(const float* frames, int t, int height, int width, const 
                        out.world_points.data() + f * pix * 3, long(pix));
     });
   }
-  arena_.reset();
-  arena_.consolidate();
+  arena_->reset();
+  arena_->consolidate();
   ctx_.observer = nullptr;
   if (ro.times) {
     ro.times->encoder = t1 - t0;
@@ -342,9 +379,9 @@ std::vector<Pose> Model::run_pose_decoder(const float* features, int t, int h, i
   g.s = c.dec_registers + g.p;
   check_frame_size("pose decoder input", {g.width, g.height}, requirements());
   ctx_.observer = ro.observer;
-  arena_.reset();
+  arena_->reset();
   auto poses = pose_decoder(features, 2 * c.dec_dim, g, nullptr, ro);
-  arena_.reset();
+  arena_->reset();
   ctx_.observer = nullptr;
   return poses;
 }

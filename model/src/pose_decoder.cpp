@@ -40,25 +40,25 @@ void Model::temporal_block(const TemporalWeights& w, float* z, const Geometry& g
   const PoseDecoderConfig& pd = config().pd;
   const int64_t d = pd.dim, m = pd.cam_tokens(), l = g.s + m, t = g.t;
   const int heads = pd.heads, hd = int(d / heads);
-  Arena::Mark mark = arena_.mark();
-  float* cam = arena_.alloc_n<float>(size_t(t * m * d));
+  Arena::Mark mark = arena_->mark();
+  float* cam = arena_->alloc_n<float>(size_t(t * m * d));
   for (int64_t f = 0; f < t; ++f)
     std::memcpy(cam + f * m * d, z + (f * l + g.s) * d, sizeof(float) * size_t(m * d));
 
-  float* q = arena_.alloc_n<float>(size_t(t * m * d));
+  float* q = arena_->alloc_n<float>(size_t(t * m * d));
   norm_linear_rows(ctx_, cam, d, t * m, w.norm_q, pd.ln_eps, w.q, q, d);
   head_layer_norm_inplace(q, d, t * m, heads, hd, w.q_norm.w, w.q_norm.b, pd.qk_norm_eps,
                           ctx_.pool);
   rope_apply_inplace(rope1d_for(int(t), int(m), hd), q, d, t * m, heads, 0, ctx_.pool);
 
-  float* kv = arena_.alloc_n<float>(size_t(t * l * 2 * d));
+  float* kv = arena_->alloc_n<float>(size_t(t * l * 2 * d));
   norm_linear_rows(ctx_, z, d, t * l, w.norm_kv, pd.ln_eps, w.kv, kv, 2 * d);
   head_layer_norm_inplace(kv, 2 * d, t * l, heads, hd, w.k_norm.w, w.k_norm.b, pd.qk_norm_eps,
                           ctx_.pool);
   rope_apply_inplace(rope1d_for(int(t), int(l), hd), kv, 2 * d, t * l, heads, 0, ctx_.pool);
 
-  int64_t* begin = arena_.alloc_n<int64_t>(size_t(t * m));
-  int64_t* end = arena_.alloc_n<int64_t>(size_t(t * m));
+  int64_t* begin = arena_->alloc_n<int64_t>(size_t(t * m));
+  int64_t* end = arena_->alloc_n<int64_t>(size_t(t * m));
   for (int64_t f = 0; f < t; ++f) {
     int64_t lo = window < 0 ? 0 : std::max<int64_t>(0, f - window);
     int64_t hi = window < 0 ? t : std::min<int64_t>(t, f + window + 1);
@@ -67,7 +67,7 @@ void Model::temporal_block(const TemporalWeights& w, float* z, const Geometry& g
       end[f * m + i] = hi * l;
     }
   }
-  float* o = arena_.alloc_n<float>(size_t(t * m * d));
+  float* o = arena_->alloc_n<float>(size_t(t * m * d));
   AttentionArgs a;
   a.q = q;
   a.k = kv;
@@ -98,7 +98,7 @@ void Model::temporal_block(const TemporalWeights& w, float* z, const Geometry& g
   linear_rows(ctx_, o, d, t * m, w.proj, cam, d, ep1);
 
   const int64_t mlp = w.fc1.n();
-  float* h = arena_.alloc_n<float>(size_t(t * m * mlp));
+  float* h = arena_->alloc_n<float>(size_t(t * m * mlp));
   Epilogue gelu;
   gelu.act = Activation::Gelu;
   norm_linear_rows(ctx_, cam, d, t * m, w.norm2, pd.ln_eps, w.fc1, h, mlp, gelu);
@@ -110,7 +110,7 @@ void Model::temporal_block(const TemporalWeights& w, float* z, const Geometry& g
 
   for (int64_t f = 0; f < t; ++f)
     std::memcpy(z + (f * l + g.s) * d, cam + f * m * d, sizeof(float) * size_t(m * d));
-  arena_.reset(mark);
+  arena_->reset(mark);
 }
 
 std::vector<Pose> Model::pose_decoder(const float* feat, int64_t ld_feat, const Geometry& g,
@@ -126,8 +126,8 @@ std::vector<Pose> Model::pose_decoder(const float* feat, int64_t ld_feat, const 
                 "x" + std::to_string(mw) + " camera-token grid");
   const int64_t d = pd.dim, m = pd.cam_tokens(), l = g.s + m, t = g.t;
   const int nreg = c.dec_registers;
-  Arena::Mark mark = arena_.mark();
-  float* z = arena_.alloc_n<float>(size_t(t * l * d));  // per frame [X_t (S rows); C_t (M rows)]
+  Arena::Mark mark = arena_->mark();
+  float* z = arena_->alloc_n<float>(size_t(t * l * d));  // per frame [X_t (S rows); C_t (M rows)]
   for (int64_t f = 0; f < t; ++f)
     linear_rows(ctx_, feat + f * g.s * ld_feat, ld_feat, g.s, pw.projects, z + f * l * d, d);
   emit_frames(ro, "pd.projects", z, int(t), l, 0, g.s, d);
@@ -173,7 +173,7 @@ std::vector<Pose> Model::pose_decoder(const float* feat, int64_t ld_feat, const 
   }
 
   // Readout: mean camera token -> linear_out -> head (6-D rotation, Gram-Schmidt).
-  float* cbar = arena_.alloc_n<float>(size_t(t * d));
+  float* cbar = arena_->alloc_n<float>(size_t(t * d));
   for (int64_t f = 0; f < t; ++f)
     for (int64_t j = 0; j < d; ++j) {
       double acc = 0;
@@ -186,7 +186,7 @@ std::vector<Pose> Model::pose_decoder(const float* feat, int64_t ld_feat, const 
     out->camera_tokens.assign(cbar, cbar + t * d);
   }
   const int64_t wh = pw.linear_out.n();
-  float* gout = arena_.alloc_n<float>(size_t(t * wh));
+  float* gout = arena_->alloc_n<float>(size_t(t * wh));
   linear_rows(ctx_, cbar, d, t, pw.linear_out, gout, wh);
   emit(ro, "pd.linear_out", -1, gout, t, wh, wh);
   std::vector<Pose> poses(static_cast<size_t>(t));
@@ -200,7 +200,7 @@ std::vector<Pose> Model::pose_decoder(const float* feat, int64_t ld_feat, const 
   emit(ro, "pd.rot6", -1, rot6.data(), t, 6, 6);
   if (ro.hook)
     for (int64_t f = 0; f < t; ++f) emit(ro, "pd.poses", int(f), poses[size_t(f)].data(), 4, 4, 4);
-  arena_.reset(mark);
+  arena_->reset(mark);
   return poses;
 }
 

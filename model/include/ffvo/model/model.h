@@ -75,7 +75,8 @@ class Model {
   bool has_pose_decoder() const { return config().has_pose_decoder; }
   bool has_pi3_camera() const { return weights_->pi3().has_camera; }
   AttnPrecision attention_precision() const { return ctx_.attn; }
-  size_t arena_high_water() const { return arena_.high_water(); }
+  size_t arena_high_water() const { return arena_->high_water(); }
+  size_t arena_capacity() const { return arena_->capacity(); }
 
   // frames: (T, 3, H, W) float RGB in [0,1] (no normalisation: the model does it).
   // Throws ffvo::Error for sizes that are not multiples of the patch or too small for the
@@ -102,11 +103,15 @@ class Model {
   const RopeTable& rope2d_for(int h, int w, int n_before, int n_after, int head_dim);
   // 1-D temporal table: rows = t * per_frame, row r at position r / per_frame.
   const RopeTable& rope1d_for(int t, int per_frame, int head_dim);
+  size_t plan_arena_bytes(const Geometry& g) const;
+  void reserve_arena(size_t bytes);
   void temporal_block(const TemporalWeights& w, float* z, const Geometry& g, int window);
 
   std::unique_ptr<ModelWeights> weights_;
   std::unique_ptr<ThreadPool> own_pool_;
-  Arena arena_;
+  // Replaced by one block of the planned size when a larger chunk shape arrives, so the first
+  // pass does not spread its scratch over many blocks (peak RSS).
+  std::unique_ptr<Arena> arena_;
   ExecContext ctx_;
   std::map<std::pair<int, int>, std::vector<float>> pos_cache_;
   std::map<std::array<int, 5>, RopeTable> rope_cache_;
