@@ -32,6 +32,13 @@ double now_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+double cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_utime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec) +
+         double(u.ru_stime.tv_sec) + 1e-6 * double(u.ru_stime.tv_usec);
+}
+
 double peak_rss_mib() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
@@ -147,15 +154,18 @@ int main(int argc, char** argv) {
     const int threads = mo.threads > 0 ? mo.threads : ThreadPool::global().n_threads();
     const bool have_peak = active_isa() >= Isa::Bf16;
     const double peak_before = have_peak ? ffvo_bench::measure_peak(pk, threads) : 0;
-    double best = 1e30;
+    double best = 1e30, best_cpu = 0;
     StageTimes bt;
     for (int r = 0; r < std::max(1, repeat); ++r) {
       StageTimes times;
       RunOptions ro;
       ro.times = &times;
+      const double c0 = cpu_seconds();
       ChunkOutput out = net.run(in.frames.data(), t, height, width, ro);
+      const double cpu = cpu_seconds() - c0;
       if (times.total < best) {
         best = times.total;
+        best_cpu = cpu;
         bt = times;
       }
       if (out.local_points.empty()) throw Error("no output");
@@ -163,11 +173,11 @@ int main(int argc, char** argv) {
     const double peak_after = have_peak ? ffvo_bench::measure_peak(pk, threads) : 0;
     const double peak = 0.5 * (peak_before + peak_after);
     const char* pk_name = pk == ffvo_bench::PeakKind::Vnni8 ? "vnni" : pk == ffvo_bench::PeakKind::Fma32 ? "fma32" : "bf16";
-    std::printf("T=%d size=%dx%d threads=%d load_s=%.2f chunk_s=%.2f per_frame_s=%.3f "
+    std::printf("T=%d size=%dx%d threads=%d load_s=%.2f chunk_s=%.2f per_frame_s=%.3f cpu_s=%.1f "
                 "encoder_s=%.2f decoder_s=%.2f heads_s=%.2f pose_s=%.2f tflop=%.2f "
                 "(global-attn %.2f) gflops=%.0f rss_after_load_mib=%.0f peak_rss_mib=%.0f "
                 "arena_mib=%.0f in_process_peak_%s_gops=%.0f (before %.0f after %.0f) pct_of_peak=%.1f\n",
-                t, width, height, threads, load_s, best, best / t, bt.encoder, bt.decoder,
+                t, width, height, threads, load_s, best, best / t, best_cpu, bt.encoder, bt.decoder,
                 bt.heads, bt.pose_decoder, fl.total() / 1e12, fl.global_attention / 1e12,
                 fl.total() / best / 1e9, rss_loaded, peak_rss_mib(),
                 double(net.arena_high_water()) / (1 << 20), pk_name, peak, peak_before,
