@@ -199,19 +199,23 @@ TEST(SynthSequence, DepthPosesAndCalibAgreeAcrossFrames) {
       Eigen::Vector4d q = T_ba * p;
       if (q.z() < 1) continue;
       double ub = fx * q.x() / q.z() + cx, vb = fy * q.y() / q.z() + cy;
-      int iu = int(std::lround(ub)), iv = int(std::lround(vb));
-      if (iu < 1 || iv < 1 || iu + 1 >= o.width || iv + 1 >= o.height) continue;
-      // Nearest of the 3x3 neighbours: at 96x32 one pixel row of road spans several percent of
-      // depth, so rounding to a pixel alone would fail correct data.
-      double err = 1e30;
-      for (int dv = -1; dv <= 1; ++dv)
-        for (int du = -1; du <= 1; ++du)
-          err = std::min(err, std::fabs(db.samples[size_t((iv + dv) * o.width + iu + du)] / 256.0 - q.z()));
+      // The predicted depth must lie between the depths at the four pixel centres around the
+      // predicted position: at 96x32 one pixel row of road spans up to 25 % of depth, so
+      // comparing with the nearest pixel alone would fail correct data.
+      int u0 = int(std::floor(ub)), v0 = int(std::floor(vb));
+      if (u0 < 0 || v0 < 0 || u0 + 1 >= o.width || v0 + 1 >= o.height) continue;
+      double lo = 1e30, hi = -1e30;
+      for (int dv = 0; dv <= 1; ++dv)
+        for (int du = 0; du <= 1; ++du) {
+          double zb = db.samples[size_t((v0 + dv) * o.width + u0 + du)] / 256.0;
+          lo = std::min(lo, zb), hi = std::max(hi, zb);
+        }
       ++tested;
-      agree += err < 0.02 * q.z() + 0.03;
+      const double tol = 0.01 * q.z() + 0.02;
+      agree += q.z() >= lo - tol && q.z() <= hi + tol;
     }
   ASSERT_GT(tested, 200);
-  EXPECT_GT(double(agree) / tested, 0.8) << agree << " of " << tested << " points agree (frames " << a << ", " << b << ")";
+  EXPECT_GT(double(agree) / tested, 0.9) << agree << " of " << tested << " points agree (frames " << a << ", " << b << ")";
 }
 
 TEST(SynthSequence, BadSettingsAndUnwritableFolderAreClearErrors) {
