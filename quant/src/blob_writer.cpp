@@ -139,13 +139,15 @@ uint64_t BlobWriter::write(const std::string& path) const {
       throw Error(tn + ": its " + what + " tensor '" + name + "' is not ROWMAJOR");
     if (is_scale && c.dtype != DType::F32 && c.dtype != DType::F16 && c.dtype != DType::BF16)
       throw Error(tn + ": its scale tensor '" + name + "' must be f32, f16 or bf16");
-    int64_t groups = 1;
+    uint64_t groups = 1;
     if (t.spec.group_size) {
-      int64_t k = t.spec.shape.back();
+      uint64_t k = uint64_t(t.spec.shape.back());
       groups = (k + t.spec.group_size - 1) / t.spec.group_size;
     }
-    int64_t want = t.spec.shape[0] * groups;
-    if (numel_of(c.shape) != want)
+    uint64_t want = 0;
+    if (__builtin_mul_overflow(uint64_t(t.spec.shape[0]), groups, &want))
+      throw Error(tn + ": scale count overflows");
+    if (uint64_t(numel_of(c.shape)) != want)
       throw Error(tn + ": its " + what + " tensor '" + name + "' has " +
                   std::to_string(numel_of(c.shape)) + " elements, expected " +
                   std::to_string(want));

@@ -4,6 +4,7 @@
 #include "ffvo/runtime/blob.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <unordered_set>
@@ -241,6 +242,8 @@ void Blob::parse(const BlobOpenOptions& opts) {
       if (__builtin_mul_overflow(numel, uint64_t(v), &numel))
         throw fail(tn + ": element count of shape " + t.shape_string() + " overflows");
     }
+    if (numel > uint64_t(INT64_MAX))  // numel() is signed
+      throw fail(tn + ": element count of shape " + t.shape_string() + " overflows");
     t.offset = get64(e + 64);
     t.size = get64(e + 72);
     t.crc32c = get32(e + 80);
@@ -318,11 +321,13 @@ void Blob::parse(const BlobOpenOptions& opts) {
     }
     if (t.ndim < 1) throw fail(tn + " is quantized but has no output-channel dimension");
     uint64_t groups = 1;
-    if (t.group_size) {
-      int64_t k = t.dims[t.ndim - 1];
-      groups = uint64_t((k + t.group_size - 1) / t.group_size);
+    if (t.group_size) {  // dims < 2^63 and group_size < 2^32: the sum cannot wrap
+      uint64_t k = uint64_t(t.dims[t.ndim - 1]);
+      groups = (k + t.group_size - 1) / t.group_size;
     }
-    uint64_t want = uint64_t(t.dims[0]) * groups;  // dims < 2^63 each, groups <= dims
+    uint64_t want = 0;
+    if (__builtin_mul_overflow(uint64_t(t.dims[0]), groups, &want))
+      throw fail(tn + ": scale count of shape " + t.shape_string() + " overflows");
     auto check_companion = [&](uint32_t idx, const char* what, bool is_scale) {
       if (idx >= tensors_.size())
         throw fail(tn + ": " + what + " tensor index " + num(idx) + " is out of range (" +

@@ -53,7 +53,8 @@ struct Bytes {
   void fix() {
     uint64_t d = get64(48), ds = get64(56), k = get64(32), ks = get64(40), s = get64(64),
              ss = get64(72);
-    if (d + ds <= b.size() && k + ks <= b.size() && s + ss <= b.size()) {
+    auto inside = [&](uint64_t off, uint64_t n) { return off <= b.size() && n <= b.size() - off; };
+    if (inside(d, ds) && inside(k, ks) && inside(s, ss)) {
       uint32_t c = crc32c(&b[d], ds);
       c = crc32c(&b[k], ks, c);
       c = crc32c(&b[s], ss, c);

@@ -91,7 +91,9 @@ TEST(BlobRoundTrip, EveryDtypeAndShape) {
     EXPECT_EQ(t.size, want[i].bytes.size());
     EXPECT_EQ(t.offset % 64, 0u);
     EXPECT_EQ(static_cast<const uint8_t*>(t.data), b.mapping() + t.offset);
-    EXPECT_EQ(std::memcmp(t.data, want[i].bytes.data(), want[i].bytes.size()), 0);
+    if (!want[i].bytes.empty()) {  // memcmp must not see the null data() of an empty vector
+      EXPECT_EQ(std::memcmp(t.data, want[i].bytes.data(), want[i].bytes.size()), 0);
+    }
     EXPECT_EQ(&b.get(t.name), &t);
     EXPECT_EQ(t.view().numel(), numel(want[i].shape));
   }
