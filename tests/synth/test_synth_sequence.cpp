@@ -32,6 +32,16 @@ std::string temp_root() {
   return root;
 }
 
+// Removes the sequences this binary wrote when the run ends.
+struct RemoveTempRoot : ::testing::Environment {
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(temp_root(), ec);
+  }
+};
+[[maybe_unused]] ::testing::Environment* const remove_temp_root =
+    ::testing::AddGlobalTestEnvironment(new RemoveTempRoot);
+
 std::string read(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   std::stringstream ss;
