@@ -13,6 +13,7 @@ points of the scene.
 """
 import glob
 import os
+import zlib
 
 import numpy as np
 import torch
@@ -76,7 +77,9 @@ class Sequence:
     def __init__(self, root, height, width, cache_dir=None):
         self.root = root
         self.name = os.path.basename(os.path.normpath(root))
-        cache = os.path.join(cache_dir, f"{self.name}_{width}x{height}.npz") if cache_dir else None
+        # The cache name includes a hash of the folder path: synth_train/seq_000 != synth_test/seq_000.
+        tag = zlib.crc32(os.path.abspath(root).encode()) & 0xFFFFFFFF
+        cache = os.path.join(cache_dir, f"{self.name}_{tag:08x}_{width}x{height}.npz") if cache_dir else None
         if cache and os.path.isfile(cache):
             z = np.load(cache)
             self.images, self.points, self.valid, self.sky, self.poses = (
