@@ -18,6 +18,7 @@ option(FFVO_RUNTIME_ONLY "Build only runtime + quant + model (no OpenCV, Open3D,
 option(FFVO_BUILD_TESTS "Build the test suite" ON)
 option(FFVO_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(FFVO_SANITIZE "Build with ASan + UBSan" OFF)
+option(FFVO_BUILD_FUZZ "libFuzzer targets in fuzz/ (configure with CC=clang CXX=clang++)" OFF)
 
 add_compile_options(-Wall -Wextra)
 if(FFVO_SANITIZE)
@@ -50,6 +51,9 @@ endif()
 add_subdirectory(tools)
 
 include(FfvoInstall)
+if(FFVO_BUILD_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(FFVO_BUILD_TESTS)
   enable_testing()
