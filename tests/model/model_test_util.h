@@ -1,6 +1,7 @@
 // Shared helpers of the model tests: golden files, converted blobs, stage capture.
 #pragma once
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <map>
 #include <string>
@@ -17,8 +18,18 @@ inline std::string golden(const std::string& f) {
   return std::string(FFVO_TEST_DATA) + "/golden/" + f;
 }
 
+// Every temporary file a test names is removed when the test process exits.
+struct TempFiles {
+  std::vector<std::string> paths;
+  ~TempFiles() {
+    for (const auto& p : paths) ::unlink(p.c_str());
+  }
+};
 inline std::string temp_path(const std::string& name) {
-  return ::testing::TempDir() + "ffvo_model_test_" + std::to_string(::getpid()) + "_" + name;
+  static TempFiles files;
+  std::string p = ::testing::TempDir() + "ffvo_model_test_" + std::to_string(::getpid()) + "_" + name;
+  files.paths.push_back(p);
+  return p;
 }
 
 // Converts the tiny golden checkpoint once per process and precision/packing.
