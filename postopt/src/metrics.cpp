@@ -294,4 +294,17 @@ double path_length(const Trajectory& t) {
   return L;
 }
 
+Json error_stats_json(const ErrorStats& s) {
+  Json j = Json::object();
+  j["n"] = (unsigned long long)s.n;
+  j["rmse"] = s.rmse;
+  j["mean"] = s.mean;
+  j["median"] = s.median;
+  j["std"] = s.std;
+  j["min"] = s.min;
+  j["max"] = s.max;
+  j["sse"] = s.sse;
+  return j;
+}
+
 }  // namespace ffvo::postopt

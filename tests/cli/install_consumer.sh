@@ -3,7 +3,7 @@
 # against it with find_package(ffvo).
 set -euo pipefail
 ffvo_bin=$1
-build_dir=$(cd "$(dirname "$ffvo_bin")/../.." && pwd)
+build_dir=$(cd "$(dirname "$ffvo_bin")/.." && pwd)  # <build>/tools/ffvo
 src_dir=$(cd "$(dirname "$0")/../.." && pwd)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT

@@ -18,19 +18,6 @@ namespace {
 
 using namespace ffvo::postopt;
 
-Json stats_json(const ErrorStats& s) {
-  Json j = Json::object();
-  j["n"] = (unsigned long long)s.n;
-  j["rmse"] = s.rmse;
-  j["mean"] = s.mean;
-  j["median"] = s.median;
-  j["std"] = s.std;
-  j["min"] = s.min;
-  j["max"] = s.max;
-  j["sse"] = s.sse;
-  return j;
-}
-
 std::vector<double> parse_list(const std::string& s, const std::string& flag) {
   std::vector<double> v;
   std::stringstream ss(s);
@@ -156,7 +143,7 @@ int cmd_eval(int argc, char** argv) {
   out["path_length_m"] = L;
 
   ErrorStats ape = error_stats(ape_errors(ref, aligned, rel));
-  out["ape"] = stats_json(ape);
+  out["ape"] = error_stats_json(ape);
   out["ape"]["pose_relation"] = pose_relation_name(rel);
   std::printf("poses %zu, path %.3f m, alignment %s (scale %.9g)\n", ref.size(), L, alignment_name(align), S.s);
   std::printf("APE (%s): rmse %.9g  mean %.9g  median %.9g  std %.9g  min %.9g  max %.9g\n",
@@ -178,8 +165,8 @@ int cmd_eval(int argc, char** argv) {
     r["all_pairs"] = a.has("all-pairs");
     ErrorStats t = error_stats(rpe_errors(ref, aligned, pairs, PoseRelation::kTranslation));
     ErrorStats d = error_stats(rpe_errors(ref, aligned, pairs, PoseRelation::kRotationAngleDeg));
-    r["trans_m"] = stats_json(t);
-    r["rot_deg"] = stats_json(d);
+    r["trans_m"] = error_stats_json(t);
+    r["rot_deg"] = error_stats_json(d);
     rpes.push_back(r);
     std::printf("RPE delta %g %s (%zu pairs): trans rmse %.9g mean %.9g median %.9g max %.9g m | "
                 "rot rmse %.9g mean %.9g median %.9g max %.9g deg\n",

@@ -106,31 +106,17 @@ postopt::Trajectory select_ground_truth(const postopt::Trajectory& gt, const std
   return out;
 }
 
-namespace {
-Json stats_json(const postopt::ErrorStats& s) {
-  Json j = Json::object();
-  j["rmse"] = s.rmse;
-  j["mean"] = s.mean;
-  j["median"] = s.median;
-  j["std"] = s.std;
-  j["min"] = s.min;
-  j["max"] = s.max;
-  j["n"] = (unsigned long long)s.n;
-  return j;
-}
-}  // namespace
-
 Json trajectory_metrics(const postopt::Trajectory& est, const postopt::Trajectory& gt) {
   using namespace postopt;
   Json m = Json::object();
   Sim3 S = alignment_transform(est, gt, Alignment::kSim3);
   Trajectory aligned = apply_alignment(est, S);
-  m["ate_sim3_m"] = stats_json(error_stats(ape_errors(gt, aligned, PoseRelation::kTranslation)));
+  m["ate_sim3_m"] = error_stats_json(error_stats(ape_errors(gt, aligned, PoseRelation::kTranslation)));
   m["sim3_scale"] = S.s;
   if (est.size() > 1) {
     IdPairs pairs = rpe_pairs(aligned, 1, DeltaUnit::kFrames, false);
-    m["rpe_trans_m_delta1"] = stats_json(error_stats(rpe_errors(gt, aligned, pairs, PoseRelation::kTranslation)));
-    m["rpe_rot_deg_delta1"] = stats_json(error_stats(rpe_errors(gt, aligned, pairs, PoseRelation::kRotationAngleDeg)));
+    m["rpe_trans_m_delta1"] = error_stats_json(error_stats(rpe_errors(gt, aligned, pairs, PoseRelation::kTranslation)));
+    m["rpe_rot_deg_delta1"] = error_stats_json(error_stats(rpe_errors(gt, aligned, pairs, PoseRelation::kRotationAngleDeg)));
   }
   m["gt_path_length_m"] = path_length(gt);
   m["frames"] = (unsigned long long)est.size();

@@ -8,6 +8,7 @@
 
 #include "ffvo/postopt/sim3.h"
 #include "ffvo/postopt/trajectory_io.h"
+#include "ffvo/runtime/json.h"
 
 namespace ffvo::postopt {
 
@@ -27,6 +28,8 @@ struct ErrorStats {
   double rmse = 0, mean = 0, median = 0, std = 0, min = 0, max = 0, sse = 0;
 };
 ErrorStats error_stats(const std::vector<double>& errors);  // throws on an empty array
+// {n, rmse, mean, median, std, min, max, sse}: the form of every metrics JSON file.
+Json error_stats_json(const ErrorStats& s);
 
 // Timestamp association exactly as evo's sync.associate_trajectories: every stamp of the
 // shorter trajectory (the estimate when lengths are equal) takes the nearest stamp of the longer
