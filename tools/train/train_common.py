@@ -104,3 +104,34 @@ class Logger:
             f.write(json.dumps(rec) + "\n")
         print(" ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in rec.items()),
               flush=True)
+
+
+def add_run_args(ap, steps, frames, warmup, seed):
+    """The options stage A and stage B share (data, schedule, checkpointing, threads)."""
+    ap.add_argument("--data", help="folder of synthetic sequences (KITTI layout)")
+    ap.add_argument("--random", action="store_true", help="random clips (smoke run, no data needed)")
+    ap.add_argument("--holdout", nargs="*", help="sequence folder names not trained on")
+    ap.add_argument("--ckpt-dir", required=True)
+    ap.add_argument("--steps", type=int, default=steps)
+    ap.add_argument("--frames", type=int, default=frames)
+    ap.add_argument("--batch", type=int, default=1)
+    ap.add_argument("--max-stride", type=int, default=2)
+    ap.add_argument("--lr", type=float, default=2e-4)
+    ap.add_argument("--warmup", type=int, default=warmup)
+    ap.add_argument("--save-every", type=int, default=250)
+    ap.add_argument("--save-minutes", type=float, default=5.0)
+    ap.add_argument("--log-every", type=int, default=10)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--seed", type=int, default=seed)
+    ap.add_argument("--resume", action="store_true")
+    ap.add_argument("--refresh-every", type=int, default=200,
+                    help="rescan --data for new sequences every N steps (data may still be rendering)")
+    ap.add_argument("--max-minutes", type=float, default=0,
+                    help="stop (save + export) after this many minutes even before --steps; 0 = no limit")
+
+
+def parse_run_args(ap, argv):
+    a = ap.parse_args(argv)
+    if not a.random and not a.data:
+        ap.error("give --data DIR or --random")
+    return a

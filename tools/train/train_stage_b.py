@@ -27,30 +27,8 @@ from train_stage_a import make_sampler, refresh_sampler  # noqa: E402
 def parse(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--backbone", required=True, help="stage-A pi3 safetensors")
-    ap.add_argument("--data")
-    ap.add_argument("--random", action="store_true")
-    ap.add_argument("--holdout", nargs="*")
-    ap.add_argument("--ckpt-dir", required=True)
-    ap.add_argument("--steps", type=int, default=3000)
-    ap.add_argument("--frames", type=int, default=12)
-    ap.add_argument("--batch", type=int, default=1)
-    ap.add_argument("--max-stride", type=int, default=2)
-    ap.add_argument("--lr", type=float, default=2e-4)
-    ap.add_argument("--warmup", type=int, default=200)
-    ap.add_argument("--save-every", type=int, default=250)
-    ap.add_argument("--save-minutes", type=float, default=5.0)
-    ap.add_argument("--log-every", type=int, default=10)
-    ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--resume", action="store_true")
-    ap.add_argument("--refresh-every", type=int, default=200,
-                    help="rescan --data for new sequences every N steps (data may still be rendering)")
-    ap.add_argument("--max-minutes", type=float, default=0,
-                    help="stop (save + export) after this many minutes even before --steps; 0 = no limit")
-    a = ap.parse_args(argv)
-    if not a.random and not a.data:
-        ap.error("give --data DIR or --random")
-    return a
+    C.add_run_args(ap, steps=3000, frames=12, warmup=200, seed=1)
+    return C.parse_run_args(ap, argv)
 
 
 def main(argv=None):
