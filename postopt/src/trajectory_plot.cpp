@@ -1,6 +1,8 @@
 // Rasterizes polylines into an RGB buffer and encodes it with libpng.
 #include "ffvo/postopt/trajectory_plot.h"
 
+#include "ffvo/postopt/metrics.h"
+
 #include <png.h>
 
 #include <algorithm>
@@ -198,6 +200,20 @@ void write_trajectory_plot(const std::string& path, const std::vector<PlotSeries
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
   write_file_atomic(path, buf.data(), buf.size());
+}
+
+void write_postopt_plot(const std::string& path, const Trajectory& gt, const Trajectory& odometry,
+                        const Trajectory& optimized) {
+  auto aligned = [&](const Trajectory& t) { return apply_alignment(t, alignment_transform(t, gt, Alignment::kSim3)); };
+  std::vector<PlotSeries> s(3);
+  s[0].xy = project_top_down(gt, PlotPlane::kAuto, &gt);
+  s[0].r = s[0].g = s[0].b = 150;
+  s[0].width_px = 4;
+  s[1].xy = project_top_down(aligned(odometry), PlotPlane::kAuto, &gt);
+  s[1].r = 230; s[1].g = 80; s[1].b = 40; s[1].width_px = 1.6;
+  s[2].xy = project_top_down(aligned(optimized), PlotPlane::kAuto, &gt);
+  s[2].r = 30; s[2].g = 90; s[2].b = 230; s[2].width_px = 1.6;
+  write_trajectory_plot(path, s);
 }
 
 }  // namespace ffvo::postopt

@@ -100,15 +100,7 @@ int cmd_postopt(int argc, char** argv) {
     std::printf("ATE (Sim3-aligned): odometry %.3f m (%.3f %% of %.1f m), optimized %.3f m (%.3f %%)\n", e_odo,
                 100 * e_odo / L, L, e_opt, 100 * e_opt / L);
     if (a.has("plot")) {
-      std::vector<PlotSeries> s(3);
-      s[0].xy = project_top_down(gt, PlotPlane::kAuto, &gt);
-      s[0].r = s[0].g = s[0].b = 150;
-      s[0].width_px = 4;
-      s[1].xy = project_top_down(aligned(odo), PlotPlane::kAuto, &gt);
-      s[1].r = 230; s[1].g = 80; s[1].b = 40; s[1].width_px = 1.6;
-      s[2].xy = project_top_down(aligned(poses), PlotPlane::kAuto, &gt);
-      s[2].r = 30; s[2].g = 90; s[2].b = 230; s[2].width_px = 1.6;
-      write_trajectory_plot(a.str("plot"), s);
+      write_postopt_plot(a.str("plot"), gt, odo, poses);
     }
   }
   return kExitOk;

@@ -162,16 +162,7 @@ int cmd_simulate(int argc, char** argv) {
   }
   if (a.has("json")) write_file_atomic(a.str("json"), out.dump(2) + "\n");
   if (a.has("plot")) {
-    auto aligned = [&](const Trajectory& t) { return apply_alignment(t, alignment_transform(t, gt, Alignment::kSim3)); };
-    std::vector<PlotSeries> s(3);
-    s[0].xy = project_top_down(gt, PlotPlane::kAuto, &gt);
-    s[0].r = s[0].g = s[0].b = 150;
-    s[0].width_px = 4;
-    s[1].xy = project_top_down(aligned(odo), PlotPlane::kAuto, &gt);
-    s[1].r = 230; s[1].g = 80; s[1].b = 40; s[1].width_px = 1.6;
-    s[2].xy = project_top_down(aligned(opt_traj), PlotPlane::kAuto, &gt);
-    s[2].r = 30; s[2].g = 90; s[2].b = 230; s[2].width_px = 1.6;
-    write_trajectory_plot(a.str("plot"), s);
+    write_postopt_plot(a.str("plot"), gt, odo, opt_traj);
   }
   return kExitOk;
 }

@@ -29,4 +29,9 @@ std::vector<Eigen::Vector2d> project_top_down(const Trajectory& t, PlotPlane pla
 void write_trajectory_plot(const std::string& path, const std::vector<PlotSeries>& series,
                            int size_px = 900);
 
+// Ground truth (grey), the odometry of chained chunk alignments (orange) and the optimized
+// poses (blue), both Sim(3)-aligned to the ground truth: what post-optimization changed.
+void write_postopt_plot(const std::string& path, const Trajectory& gt, const Trajectory& odometry,
+                        const Trajectory& optimized);
+
 }  // namespace ffvo::postopt
