@@ -135,3 +135,12 @@ def parse_run_args(ap, argv):
     if not a.random and not a.data:
         ap.error("give --data DIR or --random")
     return a
+
+
+def optimizer_step(opt, loss, params, clip=1.0):
+    """One update as both stages make it: backward, clip the gradient norm, step. Returns the norm."""
+    opt.zero_grad(set_to_none=True)
+    loss.backward()
+    gn = torch.nn.utils.clip_grad_norm_(params, clip)
+    opt.step()
+    return float(gn)

@@ -110,13 +110,10 @@ def main(argv=None):
         loss, stats = stage_a_loss(out, batch)
         if not torch.isfinite(loss):
             raise RuntimeError(f"stage A: non-finite loss at step {step}: {stats}")
-        opt.zero_grad(set_to_none=True)
-        loss.backward()
-        gn = torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
-        opt.step()
+        gn = C.optimizer_step(opt, loss, model.parameters())
         step += 1
         if step % a.log_every == 0 or step == a.steps:
-            log.log(step, {**stats, "grad_norm": float(gn), "lr": opt.param_groups[0]["lr"]})
+            log.log(step, {**stats, "grad_norm": gn, "lr": opt.param_groups[0]["lr"]})
         if step % a.save_every == 0 or time.time() - last_save > 60 * a.save_minutes:
             save()
             last_save = time.time()

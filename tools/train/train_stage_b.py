@@ -90,13 +90,10 @@ def main(argv=None):
         loss, stats = stage_b_loss(out["poses"], aux, batch, pdc.pd_window)
         if not torch.isfinite(loss):
             raise RuntimeError(f"stage B: non-finite loss at step {step}: {stats}")
-        opt.zero_grad(set_to_none=True)
-        loss.backward()
-        gn = torch.nn.utils.clip_grad_norm_(params, 1.0)
-        opt.step()
+        gn = C.optimizer_step(opt, loss, params)
         step += 1
         if step % a.log_every == 0 or step == a.steps:
-            log.log(step, {**stats, "grad_norm": float(gn), "lr": opt.param_groups[0]["lr"]})
+            log.log(step, {**stats, "grad_norm": gn, "lr": opt.param_groups[0]["lr"]})
         if step % a.save_every == 0 or time.time() - last_save > 60 * a.save_minutes:
             save()
             last_save = time.time()
