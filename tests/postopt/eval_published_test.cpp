@@ -3,11 +3,15 @@
 //    delta = 10 m consecutive pairs): every statistic and every element of the error array;
 //  - the KITTI devkit's outputs for the ORB-SLAM2 runs (sequences 00-10 renamed 11-21):
 //    errors/NN.txt, plot_error/NN_{tl,rl,ts,rs}.txt, avg_*, stats.txt - byte for byte;
-//  - kitti-odom-eval's example_0 (7dof), the values its README screenshot prints.
+//  - kitti-odom-eval's example_0 (7dof), the values its README screenshot prints;
+//  - evo's saved rpe-for-each results (topics of evo's ROS_example.bag, extracted to TUM files in
+//    tests/data/postopt/evo_bag/): timestamp association, then for each path length the mean
+//    RPE over all reference pairs of that length (evo --all_pairs --pairs_from_reference).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -33,9 +37,12 @@ std::string slurp(const std::string& p) {
   return ss.str();
 }
 
-void expect_rel(double got, double want, const std::string& what) {
-  EXPECT_LE(std::abs(got - want), 1e-6 * std::abs(want) + 1e-15) << what << ": got " << got << " want " << want;
+// The issue asks for 1e-6; evo's results are matched far closer than that, so the evo checks ask
+// for 1e-9 (the float32 devkit-style tools keep 1e-6).
+void expect_rel(double got, double want, const std::string& what, double rel = 1e-6) {
+  EXPECT_LE(std::abs(got - want), rel * std::abs(want) + 1e-15) << what << ": got " << got << " want " << want;
 }
+constexpr double kEvoRel = 1e-9;
 
 // evo's .zip results: unpacked with the system's unzip into a fresh folder.
 std::string unzip_result(const std::string& name) {
@@ -64,16 +71,16 @@ void check_evo_result(const std::string& zip_name, const std::vector<double>& er
   std::string dir = unzip_result(zip_name);
   ffvo::Json stats = ffvo::Json::parse(slurp(dir + "/stats.json"), zip_name);
   ErrorStats s = error_stats(errors);
-  expect_rel(s.rmse, stats.get_number("rmse"), zip_name + " rmse");
-  expect_rel(s.mean, stats.get_number("mean"), zip_name + " mean");
-  expect_rel(s.median, stats.get_number("median"), zip_name + " median");
-  expect_rel(s.std, stats.get_number("std"), zip_name + " std");
-  expect_rel(s.min, stats.get_number("min"), zip_name + " min");
-  expect_rel(s.max, stats.get_number("max"), zip_name + " max");
-  expect_rel(s.sse, stats.get_number("sse"), zip_name + " sse");
+  expect_rel(s.rmse, stats.get_number("rmse"), zip_name + " rmse", kEvoRel);
+  expect_rel(s.mean, stats.get_number("mean"), zip_name + " mean", kEvoRel);
+  expect_rel(s.median, stats.get_number("median"), zip_name + " median", kEvoRel);
+  expect_rel(s.std, stats.get_number("std"), zip_name + " std", kEvoRel);
+  expect_rel(s.min, stats.get_number("min"), zip_name + " min", kEvoRel);
+  expect_rel(s.max, stats.get_number("max"), zip_name + " max", kEvoRel);
+  expect_rel(s.sse, stats.get_number("sse"), zip_name + " sse", kEvoRel);
   std::vector<double> want = read_npy_f64(dir + "/error_array.npz");
   ASSERT_EQ(errors.size(), want.size()) << zip_name;
-  for (size_t i = 0; i < want.size(); ++i) expect_rel(errors[i], want[i], zip_name + " error " + std::to_string(i));
+  for (size_t i = 0; i < want.size(); ++i) expect_rel(errors[i], want[i], zip_name + " error " + std::to_string(i), kEvoRel);
 }
 
 }  // namespace
@@ -93,6 +100,40 @@ TEST(EvalPublished, EvoRpe10mConsecutiveKitti00) {
     Trajectory est = read_kitti(kEvo + est_file);
     IdPairs pairs = rpe_pairs(est, 10.0, DeltaUnit::kMeters, false);
     check_evo_result(zip, rpe_errors(gt, est, pairs, PoseRelation::kTranslation));
+  }
+}
+
+// evo 2018's evo_rpe-for-each (demo test/demos/rpe-for-each_demo.sh: `evo_rpe-for-each bag
+// ROS_example.bag groundtruth ORB-SLAM --mode path --bins 10 20 30 40 50 --tols 0.1 ...`): the
+// topics are associated by bag record time (max diff 0.01 s), the pairs of each bin come from the
+// REFERENCE (all pairs whose path length is within tol * bin of the bin), not aligned, and the
+// saved number is the mean translation RPE. The zip holds the bins (seconds_from_start.npz), the
+// means (error_array.npz) and stats.json {bin: mean}; info.json names the estimate topic.
+TEST(EvalPublished, EvoRpeForEachRosExampleBag) {
+  const std::string bag = std::string(FFVO_TEST_DATA) + "/postopt/evo_bag/";
+  Trajectory gt_all = read_tum(bag + "groundtruth.tum");
+  for (auto [topic, zip] : {std::pair{"ORB-SLAM", "orb_rpe-for-each"}, {"S-PTAM", "sptam_rpe-for-each"}}) {
+    std::string dir = unzip_result(zip);
+    ffvo::Json info = ffvo::Json::parse(slurp(dir + "/info.json"), zip);
+    EXPECT_EQ(info.at("est_name").as_string(), topic) << zip;
+    EXPECT_EQ(info.at("ref_name").as_string(), "groundtruth") << zip;
+    EXPECT_NE(info.at("title").as_string().find("translation part"), std::string::npos) << zip;
+    EXPECT_NE(info.at("title").as_string().find("(not aligned)"), std::string::npos) << zip;
+    ffvo::Json stats = ffvo::Json::parse(slurp(dir + "/stats.json"), zip);
+    std::vector<double> bins = read_npy_f64(dir + "/seconds_from_start.npz");
+    std::vector<double> want = read_npy_f64(dir + "/error_array.npz");
+    ASSERT_EQ(bins.size(), want.size()) << zip;
+    ASSERT_EQ(bins.size(), 5u) << zip;
+
+    auto [gt, est] = associate_by_time(gt_all, read_tum(bag + topic + ".tum"), 0.01, 0.0);
+    for (size_t k = 0; k < bins.size(); ++k) {
+      IdPairs pairs = rpe_pairs(gt, bins[k], DeltaUnit::kMeters, /*all_pairs=*/true, /*rel_tol=*/0.1);
+      ErrorStats s = error_stats(rpe_errors(gt, est, pairs, PoseRelation::kTranslation));
+      char key[32];
+      std::snprintf(key, sizeof key, "%.1f", bins[k]);  // Python's str(10.0)
+      expect_rel(s.mean, want[k], std::string(zip) + " mean at " + key + " m", kEvoRel);
+      expect_rel(s.mean, stats.get_number(key), std::string(zip) + " stats.json " + key, kEvoRel);
+    }
   }
 }
 

@@ -55,7 +55,10 @@ std::vector<double> ape_errors(const Trajectory& ref, const Trajectory& est, Pos
 // walk the trajectory accumulating path length; every pose at which the running length reaches
 // delta is an id (the running length restarts there); pairs are consecutive ids - note the first
 // id is NOT frame 0. Meters, all pairs: for each i the j > i whose path length from i is
-// nearest to delta, kept when within rel_tol * delta. Pairs come from `t` (evo: the estimate).
+// nearest to delta, kept when within rel_tol * delta (path lengths as differences of the running
+// sum, as evo >= 2019; evo 2018 binary-searched per-slice sums - same pairs barring exact ties).
+// Pairs come from `t`: evo uses the estimate by default, the reference with
+// --pairs_from_reference; evo 2018's rpe-for-each used the reference (docs/eval.md).
 using IdPairs = std::vector<std::pair<size_t, size_t>>;
 IdPairs rpe_pairs(const Trajectory& t, double delta, DeltaUnit unit, bool all_pairs,
                   double rel_tol = 0.1);
