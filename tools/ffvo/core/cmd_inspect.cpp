@@ -1,6 +1,7 @@
 // ffvo inspect: what is inside a weight blob (.ffvo) or a safetensors checkpoint - header,
 // metadata (the model config pretty-printed) and the tensor table; --verify checks every
-// tensor's crc32c; --json prints the same as one JSON document.
+// tensor's crc32c; --json prints the same as one JSON document. --estimate adds the peak memory
+// of running one chunk (model/memory_estimate.h), which tools/fleet declares for each task.
 #include <chrono>
 #include <cstdio>
 #include <map>
@@ -8,6 +9,8 @@
 
 #include "args.h"
 #include "command.h"
+#include "ffvo/model/config.h"
+#include "ffvo/model/memory_estimate.h"
 #include "ffvo/quant/safetensors.h"
 #include "ffvo/runtime/blob.h"
 #include "ffvo/runtime/crc32c.h"
@@ -88,8 +91,34 @@ void print_table(const std::vector<std::vector<std::string>>& rows, const std::v
   }
 }
 
-int inspect_blob(const std::string& path, bool as_json, bool verify) {
+// What --estimate is asked about: chunk frames, source frame size, network input width.
+struct EstimateRequest {
+  bool on = false;
+  int frames = 120, source_width = 1241, source_height = 376, width = 518;
+};
+
+Json estimate_json(const Blob& b, const std::string& path, const EstimateRequest& r) {
+  const std::string* config = nullptr;
+  for (const auto& kv : b.metadata())
+    if (kv.first == "config") config = &kv.second;
+  if (!config) throw Error(path + ": no \"config\" metadata to estimate memory from");
+  model::ModelConfig cfg = model::parse_model_config(Json::parse(*config, path + ": config"), path);
+  model::Size2 in = model::size_fixed_width(r.source_width, r.source_height, r.width);
+  model::ChunkMemoryEstimate e = model::estimate_chunk_memory(cfg, b.header().file_size, r.frames, in);
+  Json j = Json::object();
+  j["chunk_frames"] = r.frames;
+  j["source_size"] = std::to_string(r.source_width) + "x" + std::to_string(r.source_height);
+  j["network_input"] = std::to_string(in.width) + "x" + std::to_string(in.height);
+  j["weights_bytes"] = (unsigned long long)e.weights_bytes;
+  j["arena_bytes"] = (unsigned long long)e.arena_bytes;
+  j["chunk_io_bytes"] = (unsigned long long)e.chunk_io_bytes;
+  j["peak_bytes"] = (unsigned long long)e.peak_bytes();
+  return j;
+}
+
+int inspect_blob(const std::string& path, bool as_json, bool verify, const EstimateRequest& est) {
   Blob b(path);
+  Json estimate = est.on ? estimate_json(b, path, est) : Json();
   double verify_s = -1;
   if (verify) {
     auto t0 = std::chrono::steady_clock::now();
@@ -157,6 +186,7 @@ int inspect_blob(const std::string& path, bool as_json, bool verify) {
     j["tensors"] = ts;
     j["verified"] = verify;
     if (verify) j["verify_seconds"] = verify_s;
+    if (est.on) j["memory_estimate"] = estimate;
     std::printf("%s\n", j.dump(2).c_str());
     return kExitOk;
   }
@@ -179,7 +209,17 @@ int inspect_blob(const std::string& path, bool as_json, bool verify) {
   std::printf("by dtype: ");
   for (const auto& d : by_dtype)
     std::printf(" %s: %d (%s);", d.first.c_str(), d.second.first, human_bytes(d.second.second).c_str());
-  std::printf("\n\nmetadata:\n");
+  std::printf("\n");
+  if (est.on)
+    std::printf("estimate:  one chunk of %d frames at %s (source %s): peak %s = weights %s + arena %s + "
+                "chunk I/O %s\n",
+                est.frames, estimate.get_string("network_input").c_str(),
+                estimate.get_string("source_size").c_str(),
+                human_bytes(uint64_t(estimate.get_number("peak_bytes"))).c_str(),
+                human_bytes(uint64_t(estimate.get_number("weights_bytes"))).c_str(),
+                human_bytes(uint64_t(estimate.get_number("arena_bytes"))).c_str(),
+                human_bytes(uint64_t(estimate.get_number("chunk_io_bytes"))).c_str());
+  std::printf("\nmetadata:\n");
   for (const auto& kv : b.metadata()) print_meta(kv.first, kv.second);
   std::printf("\ntensors:\n");
   std::vector<std::vector<std::string>> rows = {
@@ -255,13 +295,25 @@ int inspect_safetensors(const std::string& path, bool as_json, bool verify) {
 }
 
 int cmd_inspect(int argc, char** argv) {
-  Args a("ffvo inspect FILE [--json] [--verify]\n"
+  Args a("ffvo inspect FILE [--json] [--verify] [--estimate [--frames T] [--source-size WxH] [--width W]]\n"
          "Shows the header, metadata (model config) and tensor table of a weight blob (.ffvo)\n"
          "or a .safetensors checkpoint.");
   a.flag("json", "print one JSON document instead of text");
   a.flag("verify", "check the crc32c of every tensor's data (.ffvo)");
+  a.flag("estimate", "peak memory of running one chunk (.ffvo): weights + arena + chunk I/O");
+  a.option("frames", "120", "--estimate: frames per chunk (ffvo run --chunk)");
+  a.option("source-size", "1241x376", "--estimate: frame size of the input video, WxH");
+  a.option("width", "518", "--estimate: network input width (ffvo run --width)");
   int code = 0;
   if (!a.parse(argc, argv, &code)) return code;
+  EstimateRequest est;
+  est.on = a.has("estimate");
+  est.frames = a.i("frames");
+  est.width = a.i("width");
+  if (std::sscanf(a.str("source-size").c_str(), "%dx%d", &est.source_width, &est.source_height) != 2 ||
+      est.source_width < 1 || est.source_height < 1)
+    throw Error("--source-size: '" + a.str("source-size") + "' is not WxH");
+  if (est.width < 14) throw Error("--width: " + a.str("width") + " is below one 14-pixel patch");
   if (a.positional().size() != 1) {
     std::fprintf(stderr, "ffvo inspect: need exactly one FILE\n%s", a.help_text().c_str());
     return kExitUsage;
@@ -272,8 +324,11 @@ int cmd_inspect(int argc, char** argv) {
                 !looks_like_blob(path));
   // Anything that is not clearly safetensors goes to the blob reader, whose errors say what
   // the file is not (missing, a directory, wrong magic, ...).
-  if (is_st) return inspect_safetensors(path, a.has("json"), a.has("verify"));
-  return inspect_blob(path, a.has("json"), a.has("verify"));
+  if (is_st) {
+    if (est.on) throw Error(path + ": --estimate needs a converted .ffvo blob, not safetensors");
+    return inspect_safetensors(path, a.has("json"), a.has("verify"));
+  }
+  return inspect_blob(path, a.has("json"), a.has("verify"), est);
 }
 
 }  // namespace
