@@ -1,8 +1,11 @@
-# libFuzzer targets for the untrusted-input readers: the .ffvo blob, safetensors and JSON.
+# libFuzzer targets for the untrusted-input readers: the .ffvo blob, safetensors, JSON, the
+# KITTI/TUM/EuRoC trajectory files, and the CLI's image input path (PNG/JPEG decode, size rule,
+# resize; KITTI times.txt / TUM rgb.txt frame folders). How to run them: docs/hardening.md.
 # Not part of the default build. To use: configure with clang,
 #   CC=clang CXX=clang++ cmake -S . -B build-fuzz -DFFVO_RUNTIME_ONLY=ON -DFFVO_BUILD_FUZZ=ON
 # (after the top-level CMakeLists.txt has: if(FFVO_BUILD_FUZZ) add_subdirectory(fuzz) endif())
-#   cmake --build build-fuzz --target fuzz_blob fuzz_safetensors fuzz_json
+#   cmake --build build-fuzz --target fuzz_blob fuzz_safetensors fuzz_json fuzz_trajectory \
+#     fuzz_image fuzz_frame_source
 #   build-fuzz/fuzz/fuzz_blob -max_total_time=60 fuzz/corpus_blob
 # The reader sources are compiled into each target with coverage instrumentation and
 # ASan + UBSan, rather than linked from the (uninstrumented) libraries.
@@ -33,3 +36,25 @@ ffvo_fuzz_target(fuzz_blob fuzz_blob.cpp ${FFVO_FUZZ_RUNTIME})
 ffvo_fuzz_target(fuzz_safetensors fuzz_safetensors.cpp ${FFVO_FUZZ_RUNTIME}
                  ${Q}/safetensors.cpp ${Q}/formats.cpp)
 ffvo_fuzz_target(fuzz_json fuzz_json.cpp ${FFVO_FUZZ_RUNTIME})
+
+# The CLI's input path and the trajectory files. libpng / libjpeg themselves are the system's
+# (not instrumented): the fuzzer covers our use of them, and ASan still sees our buffers.
+set(M ${CMAKE_SOURCE_DIR}/model/src)
+set(T ${CMAKE_SOURCE_DIR}/tools/ffvo)
+ffvo_fuzz_target(fuzz_image fuzz_image.cpp ${FFVO_FUZZ_RUNTIME} ${R}/atomic_file.cpp
+                 ${R}/resize.cpp ${M}/image_io.cpp ${M}/preprocess.cpp)
+ffvo_fuzz_target(fuzz_frame_source fuzz_frame_source.cpp ${FFVO_FUZZ_RUNTIME} ${R}/atomic_file.cpp
+                 ${M}/image_io.cpp ${T}/frame_source.cpp ${T}/video/video_source_none.cpp)
+foreach(t fuzz_image fuzz_frame_source)
+  target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR}/model/include ${T})
+  target_link_libraries(${t} PRIVATE PNG::PNG JPEG::JPEG)
+endforeach()
+
+# The trajectory readers need Eigen's headers, which a runtime-only configure does not look for.
+if(NOT TARGET Eigen3::Eigen)
+  find_package(Eigen3 REQUIRED NO_MODULE)
+endif()
+ffvo_fuzz_target(fuzz_trajectory fuzz_trajectory.cpp ${FFVO_FUZZ_RUNTIME} ${R}/atomic_file.cpp
+                 ${CMAKE_SOURCE_DIR}/postopt/src/trajectory_io.cpp)
+target_include_directories(fuzz_trajectory PRIVATE ${CMAKE_SOURCE_DIR}/postopt/include)
+target_link_libraries(fuzz_trajectory PRIVATE Eigen3::Eigen)

@@ -6,10 +6,17 @@
 #include <open3d/geometry/PointCloud.h>
 #include <open3d/t/geometry/PointCloud.h>
 #include <open3d/t/io/PointCloudIO.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/statvfs.h>
+#include <fcntl.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 
 #include "ffvo/runtime/error.h"
 
@@ -50,6 +57,86 @@ long ply_vertex_count(const std::string& path) {
   return n;
 }
 
+// Open3D (rply) reports a failed write only on stderr - once per value - and still returns
+// true, so a full disk or a file-size limit used to leave a truncated map.ply in place and exit
+// 0. Hence a check for room before writing (a clear message instead of that flood) and a check
+// of the written file after (room can run out while writing).
+std::string mib(double bytes) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f MiB", bytes / (1 << 20));
+  return b;
+}
+
+void check_room(const std::string& path, uint64_t need) {
+  std::string dir = path.rfind('/') == std::string::npos ? "." : path.substr(0, path.rfind('/') + 1);
+  struct statvfs fs;
+  if (::statvfs(dir.c_str(), &fs) == 0 && uint64_t(fs.f_bavail) * fs.f_frsize < need)
+    throw file_error(path, "not enough space to write the point cloud: needs about " + mib(double(need)) +
+                               ", " + mib(double(fs.f_bavail) * fs.f_frsize) + " free");
+  struct rlimit rl;
+  if (::getrlimit(RLIMIT_FSIZE, &rl) == 0 && rl.rlim_cur != RLIM_INFINITY && need > rl.rlim_cur)
+    throw file_error(path, "the point cloud (about " + mib(double(need)) + ") is larger than the file-size limit (" +
+                               mib(double(rl.rlim_cur)) + ", ulimit -f)");
+}
+
+// The size a binary PLY must have: its header, then `element vertex` records of the declared
+// properties. -1 when the header is not a binary PLY this checks (the caller then relies on
+// the lower bound).
+int64_t expected_ply_size(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  int64_t n = -1, record = 0;
+  bool binary = false;
+  static const std::pair<const char*, int> kTypes[] = {
+      {"char", 1}, {"uchar", 1}, {"int8", 1}, {"uint8", 1}, {"short", 2}, {"ushort", 2}, {"int16", 2},
+      {"uint16", 2}, {"int", 4}, {"uint", 4}, {"int32", 4}, {"uint32", 4}, {"float", 4}, {"float32", 4},
+      {"double", 8}, {"float64", 8}};
+  bool in_vertex = false;
+  while (std::getline(in, line)) {
+    std::istringstream ss(line);
+    std::string word;
+    ss >> word;
+    if (word == "format") {
+      ss >> word;
+      binary = word.rfind("binary", 0) == 0;
+    } else if (word == "element") {
+      std::string name;
+      int64_t count = -1;
+      ss >> name >> count;
+      in_vertex = name == "vertex";
+      if (in_vertex) n = count;
+      else if (count != 0) return -1;  // another element with data: not a layout this checks
+    } else if (word == "property" && in_vertex) {
+      std::string type;
+      ss >> type;
+      int size = 0;
+      for (const auto& t : kTypes) if (type == t.first) size = t.second;
+      if (size == 0) return -1;  // a list property: variable length
+      record += size;
+    } else if (word == "end_header") {
+      if (!binary || n < 0) return -1;
+      return int64_t(in.tellg()) + n * record;
+    }
+  }
+  return -1;
+}
+
+void check_written(const std::string& path, const std::string& tmp, const std::string& ext,
+                   int64_t n) {
+  int fd = ::open(tmp.c_str(), O_RDONLY | O_CLOEXEC);
+  int e = fd < 0 ? errno : (::fsync(fd) == 0 ? 0 : errno);  // deferred write errors surface here
+  if (fd >= 0) ::close(fd);
+  struct stat st;
+  if (!e && ::stat(tmp.c_str(), &st) != 0) e = errno;
+  if (e) throw file_error(path, std::string("cannot finish writing the point cloud: ") + std::strerror(e));
+  int64_t want = ext == "ply" ? expected_ply_size(tmp) : -1;
+  bool short_file = want >= 0 ? int64_t(st.st_size) != want : int64_t(st.st_size) < n * 12;
+  if (short_file)
+    throw file_error(path, "the point cloud was not written completely (" + std::to_string(st.st_size) +
+                               " bytes" + (want >= 0 ? " of " + std::to_string(want) : std::string()) +
+                               "): disk full or a file-size limit?");
+}
+
 }  // namespace
 
 void write_cloud(const std::string& path, const Cloud& c) {
@@ -68,9 +155,18 @@ void write_cloud(const std::string& path, const Cloud& c) {
   open3d::io::WritePointCloudOption opt;
   opt.write_ascii = open3d::io::WritePointCloudOption::IsAscii::Binary;
   const std::string tmp = path + ".tmp." + std::to_string(getpid()) + "." + ext;
+  const uint64_t point_bytes = 12 + (c.colors.empty() ? 0 : 3) + (c.confidence.empty() ? 0 : 4) +
+                               (c.frame.empty() ? 0 : 4);
+  check_room(path, uint64_t(n) * point_bytes + 4096);
   if (!open3d::t::io::WritePointCloud(tmp, pc, opt)) {
     std::remove(tmp.c_str());
     throw file_error(path, "Open3D could not write the point cloud");
+  }
+  try {
+    check_written(path, tmp, ext, n);
+  } catch (...) {
+    std::remove(tmp.c_str());
+    throw;
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     const std::string why = std::strerror(errno);

@@ -64,6 +64,9 @@ void check_frame_size(const std::string& what, Size2 size, const FrameRequiremen
   if (size.width % req.patch || size.height % req.patch || size.width <= 0 || size.height <= 0)
     throw file_error(what, "network input " + size_str(size) + " is not a multiple of the patch " +
                                std::to_string(req.patch));
+  if (int64_t(size.width) * size.height > kMaxNetworkPixels)
+    throw file_error(what, "network input " + size_str(size) + " is larger than " +
+                               std::to_string(kMaxNetworkPixels) + " pixels (is the frame's aspect ratio sane?)");
   int h = size.height / req.patch, w = size.width / req.patch;
   if (h < req.min_patch_rows || w < req.min_patch_cols)
     throw file_error(what, "frame size " + size_str(size) + " gives a " + std::to_string(h) + "x" +

@@ -96,7 +96,9 @@ struct LineReader {
 
 Eigen::Quaterniond unit_quaternion(const LineReader& r, double w, double x, double y, double z) {
   Eigen::Quaterniond q(w, x, y, z);
-  double n = q.norm();
+  // stableNorm: a plain norm overflows to inf for components near 1e155 and more, and dividing
+  // by inf would give a zero quaternion, read silently as the identity rotation.
+  double n = q.coeffs().stableNorm();
   if (!(n > 1e-9)) throw r.fail("quaternion has zero length");
   q.coeffs() /= n;
   return q;
@@ -115,10 +117,13 @@ void check_not_empty(const LineReader& r, const Trajectory& t) {
   if (t.poses.empty()) throw file_error(r.path, "no poses in trajectory file");
 }
 
+// Sized to the result: "%.9f" of a large timestamp has hundreds of digits, and a fixed buffer
+// would truncate it into a different, wrong number.
 std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
+  int n = std::snprintf(nullptr, 0, f, v);
+  std::string s(size_t(n > 0 ? n : 0), '\0');
+  std::snprintf(&s[0], s.size() + 1, f, v);
+  return s;
 }
 
 }  // namespace
@@ -273,7 +278,10 @@ void write_euroc(const std::string& path, const Trajectory& t) {
   for (size_t i = 0; i < t.size(); ++i) {
     Eigen::Quaterniond q(t.poses[i].rotation());
     const Eigen::Vector3d& x = t.poses[i].translation();
-    s += fmt("%.0f", std::round(t.timestamps[i] * 1e9));
+    double ns = std::round(t.timestamps[i] * 1e9);
+    if (!std::isfinite(ns))
+      throw file_error(path, "timestamp " + fmt("%g", t.timestamps[i]) + " s is too large for EuRoC nanoseconds");
+    s += fmt("%.0f", ns);
     for (double v : {x.x(), x.y(), x.z(), q.w(), q.x(), q.y(), q.z()}) s += "," + fmt("%.17g", v);
     s += '\n';
   }

@@ -35,6 +35,10 @@ struct FrameRequirements {
   int patch = 14;
   int min_patch_rows = 1, min_patch_cols = 1;  // the camera-token grid m_h x m_w
 };
+// The largest network input check_frame_size accepts, 16x pi3's 255k-pixel budget. The
+// width-518 rule scales the height with the aspect ratio, so a narrow, tall frame (a 1x32768
+// PNG is a valid file) would otherwise ask for a 518x17M input: tens of gigabytes.
+constexpr int64_t kMaxNetworkPixels = int64_t(1) << 22;
 
 // Loads a sequence of frame files into one float tensor (T, 3, H, W). Every frame must have
 // the same original size (the first frame's), the target size follows `rule`, and the
