@@ -7,7 +7,8 @@ of ../shared/data. This tool turns those topics into plain TUM files once, so th
 reproduce the results without ROS (tests/data/postopt/evo_bag/).
 
 Stamps: evo 2018 (`file_interface.read_bag_trajectory`) used the bag's *record* time of each
-message, not `header.stamp`; we write the record time as exact decimal `secs.nsecs` (9 digits).
+message (today's evo uses `header.stamp`; in ROS_example.bag the two are equal); we write the
+record time as exact decimal `secs.nsecs` (9 digits).
 Messages are written in record-time order (stable for equal times), as rosbag's read_messages
 yields them.
 

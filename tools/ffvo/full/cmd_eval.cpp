@@ -63,7 +63,9 @@ int run_odom_eval(const Args& a, const std::string& gt_path, const std::string& 
 int cmd_eval(int argc, char** argv) {
   Args a("ffvo eval REFERENCE ESTIMATE [options]\n"
          "Compares an estimated trajectory with ground truth: APE (ATE) after Umeyama alignment,\n"
-         "RPE, and for KITTI files the devkit's drift. Matches evo and the KITTI devkit.");
+         "RPE, and for KITTI files the devkit's drift. Matches evo and the KITTI devkit.\n"
+         "evo 2018's rpe-for-each (mean RPE per path length, e.g. 10..50 m):\n"
+         "  --align none --rpe-unit m --rpe-delta 10,20,30,40,50 --all-pairs --pairs-from-reference");
   a.option("format", "auto", "both files: auto | kitti | tum | euroc")
       .option("ref-format", "", "reference format (overrides --format)")
       .option("est-format", "", "estimate format (overrides --format)")
@@ -74,6 +76,8 @@ int cmd_eval(int argc, char** argv) {
       .option("rpe-delta", "1", "RPE deltas, comma-separated")
       .option("rpe-unit", "frames", "frames | m")
       .flag("all-pairs", "RPE over all pairs instead of consecutive ones")
+      .option("rpe-tol", "0.1", "all pairs in m: keep a pair within this fraction of delta (evo --delta_tol)")
+      .flag("pairs-from-reference", "choose RPE pairs on the reference, not the estimate (evo --pairs_from_reference)")
       .option("pose-relation", "trans", "APE/RPE error: trans | angle_deg | angle_rad | full | rot_part")
       .flag("no-kitti", "skip the KITTI drift metric")
       .option("devkit-dir", "", "also write the devkit's errors/plot_error/stats files here")
@@ -156,13 +160,18 @@ int cmd_eval(int argc, char** argv) {
   const DeltaUnit unit = a.str("rpe-unit") == "m" ? DeltaUnit::kMeters
                          : a.str("rpe-unit") == "frames" ? DeltaUnit::kFrames
                          : throw Error("--rpe-unit: expected frames or m");
+  const double rpe_tol = a.f("rpe-tol");
+  if (!(rpe_tol >= 0)) throw Error("--rpe-tol must be >= 0");
+  const bool pairs_from_ref = a.has("pairs-from-reference");
   Json rpes = Json::array();
   for (double delta : parse_list(a.str("rpe-delta"), "rpe-delta")) {
-    IdPairs pairs = rpe_pairs(aligned, delta, unit, a.has("all-pairs"));
+    IdPairs pairs = rpe_pairs(pairs_from_ref ? ref : aligned, delta, unit, a.has("all-pairs"), rpe_tol);
     Json r = Json::object();
     r["delta"] = delta;
     r["unit"] = unit == DeltaUnit::kMeters ? "m" : "frames";
     r["all_pairs"] = a.has("all-pairs");
+    r["pairs_from"] = pairs_from_ref ? "reference" : "estimate";
+    if (a.has("all-pairs") && unit == DeltaUnit::kMeters) r["rel_tol"] = rpe_tol;
     ErrorStats t = error_stats(rpe_errors(ref, aligned, pairs, PoseRelation::kTranslation));
     ErrorStats d = error_stats(rpe_errors(ref, aligned, pairs, PoseRelation::kRotationAngleDeg));
     r["trans_m"] = error_stats_json(t);
