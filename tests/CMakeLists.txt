@@ -22,7 +22,11 @@ endfunction()
 
 # ISA levels to run the kernel-bearing suites at; a level above what the CPU has is skipped
 # by the suite itself (it reports the level it ran at).
-set(FFVO_TEST_ISAS generic avx2 avx512 vnni bf16)
+if(FFVO_ARCH_ARM64)
+  set(FFVO_TEST_ISAS generic neon neon_dot neon_fp16)
+else()
+  set(FFVO_TEST_ISAS generic avx2 avx512 vnni bf16)
+endif()
 function(ffvo_test_per_isa area)
   if(NOT TARGET test_${area})
     return()

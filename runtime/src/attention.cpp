@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "attn_kernels.h"
+#include "kernels_neon.h"
 #include "ffvo/runtime/cpu.h"
 #include "ffvo/runtime/error.h"
 #include "ffvo/runtime/half.h"
@@ -91,6 +92,9 @@ const char* attention_kernel_name(AttnPrecision precision) {
   if (isa >= Isa::Avx512) return bf16 ? "flash_f32_avx512_bf16rounded" : "flash_f32_avx512";
   if (isa >= Isa::Avx2) return bf16 ? "flash_f32_avx2_bf16rounded" : "flash_f32_avx2";
 #endif
+#if defined(__aarch64__)
+  if (isa >= Isa::Neon) return bf16 ? "flash_f32_neon_bf16rounded" : "flash_f32_neon";
+#endif
   (void)isa;
   return bf16 ? "flash_f32_generic_bf16rounded" : "flash_f32_generic";
 }
@@ -108,6 +112,9 @@ void attention(const AttentionArgs& a, ThreadPool* pool) {
   if (bf16 && isa >= Isa::Bf16) return kern::attn_flash_bf16(a, pool);
   if (isa >= Isa::Avx512) return kern::attn_flash_avx512(a, bf16, pool);
   if (isa >= Isa::Avx2) return kern::attn_flash_avx2(a, bf16, pool);
+#endif
+#if defined(__aarch64__)
+  if (active_isa() >= Isa::Neon) return kern::attn_flash_neon(a, bf16, pool);
 #endif
   kern::attn_flash_generic(a, bf16, pool);
 }

@@ -90,25 +90,45 @@ CpuFeatures detect() {
 }
 
 Isa level_of(const CpuFeatures& f) {
+#if defined(__aarch64__)
+  // fp16 without dotprod does not occur in shipped cores (both are Armv8.2 options that every
+  // fp16 core also has); NeonFp16 still requires both, so the level stays a chain.
+  if (!f.neon) return Isa::Generic;
+  if (!f.neon_dotprod) return Isa::Neon;
+  if (!f.neon_fp16) return Isa::NeonDot;
+  return Isa::NeonFp16;
+#else
   if (!(f.avx2 && f.fma && f.f16c)) return Isa::Generic;
   if (!(f.avx512f && f.avx512bw && f.avx512vl && f.avx512dq)) return Isa::Avx2;
   if (!f.avx512vnni) return Isa::Avx512;
   if (!f.avx512bf16) return Isa::Vnni;
   return Isa::Bf16;
+#endif
 }
 
 std::atomic<int> g_cap{-1};  // -1: not yet computed
 std::mutex g_mu;
 
+constexpr int kNoCap = kIsaCount;  // above every level of either chain
+
+// A cap from the other architecture's chain caps nothing here (see cpu.h).
+int own_chain_cap(Isa cap) {
+  return isa_comparable(cap, detected_isa()) ? int(cap) : kNoCap;
+}
+
 int env_cap() {
   const char* s = std::getenv("FFVO_MAX_ISA");
-  if (!s || !*s) return int(Isa::Bf16);
+  if (!s || !*s) return kNoCap;
   Isa v;
   if (!parse_isa(s, &v)) {
-    std::fprintf(stderr, "ffvo: FFVO_MAX_ISA=%s is not one of generic|avx2|avx512|vnni|bf16; ignored\n", s);
-    return int(Isa::Bf16);
+    std::fprintf(stderr,
+                 "ffvo: FFVO_MAX_ISA=%s is not one of "
+                 "generic|avx2|avx512|vnni|bf16|neon|neon_dot|neon_fp16; ignored\n", s);
+    return kNoCap;
   }
-  return int(v);
+  if (!isa_comparable(v, detected_isa()))
+    std::fprintf(stderr, "ffvo: FFVO_MAX_ISA=%s is a level of another architecture; ignored\n", s);
+  return own_chain_cap(v);
 }
 
 }  // namespace
@@ -138,8 +158,8 @@ Isa active_isa() {
 }
 
 void set_max_isa(Isa cap) {
-  int e = env_cap();
-  g_cap.store(int(cap) < e ? int(cap) : e, std::memory_order_release);
+  const int e = env_cap(), c = own_chain_cap(cap);
+  g_cap.store(c < e ? c : e, std::memory_order_release);
 }
 
 const char* isa_name(Isa isa) {
@@ -149,13 +169,17 @@ const char* isa_name(Isa isa) {
     case Isa::Avx512: return "avx512";
     case Isa::Vnni: return "vnni";
     case Isa::Bf16: return "bf16";
+    case Isa::Neon: return "neon";
+    case Isa::NeonDot: return "neon_dot";
+    case Isa::NeonFp16: return "neon_fp16";
   }
   return "?";
 }
 
 bool parse_isa(const std::string& s, Isa* out) {
-  static const char* names[] = {"generic", "avx2", "avx512", "vnni", "bf16"};
-  for (int i = 0; i < 5; ++i) {
+  static const char* names[kIsaCount] = {"generic", "avx2",  "avx512",   "vnni",
+                                         "bf16",    "neon",  "neon_dot", "neon_fp16"};
+  for (int i = 0; i < kIsaCount; ++i) {
     if (s == names[i]) { *out = Isa(i); return true; }
   }
   return false;

@@ -13,6 +13,7 @@
 #include "ffvo/runtime/arena.h"
 #include "ffvo/runtime/error.h"
 #include "gemm_kernels.h"
+#include "gemm_kernels_neon.h"
 
 namespace ffvo {
 
@@ -29,7 +30,9 @@ bool verbose() {
 }
 
 std::atomic<int> g_bf16_path{int(Bf16Path::Auto)};
+std::atomic<int> g_amx{-1};  // -1: from FFVO_AMX
 
+#if defined(__x86_64__)  // the bf16 dot and AMX paths exist on x86 only
 bool bf16_dot_wanted() {
   const Bf16Path p = Bf16Path(g_bf16_path.load(std::memory_order_relaxed));
   if (p != Bf16Path::Auto) return p == Bf16Path::Dot;
@@ -41,8 +44,6 @@ bool bf16_dot_wanted() {
   return auto_dot;
 }
 
-std::atomic<int> g_amx{-1};  // -1: from FFVO_AMX
-
 bool amx_wanted() {
   int v = g_amx.load(std::memory_order_relaxed);
   if (v < 0) {
@@ -52,6 +53,7 @@ bool amx_wanted() {
   }
   return v != 0;
 }
+#endif
 
 GemmKernel select_kernel(WeightType t) {
   const Isa isa = active_isa();
@@ -64,6 +66,11 @@ GemmKernel select_kernel(WeightType t) {
   if (!found && isa >= Isa::Vnni) found = gemm_kernels_vnni(t, &k);
   if (!found && isa >= Isa::Avx512) found = gemm_kernels_avx512(t, &k);
   if (!found && isa >= Isa::Avx2) found = gemm_kernels_avx2(t, &k);
+#endif
+#if defined(__aarch64__)
+  if (!found && isa >= Isa::NeonFp16) found = gemm_kernels_neon_fp16(t, &k);
+  if (!found && isa >= Isa::NeonDot) found = gemm_kernels_neon_dot(t, &k);
+  if (!found && isa >= Isa::Neon) found = gemm_kernels_neon(t, &k);
 #endif
   if (!found) gemm_kernels_generic(t, &k);
   if (verbose()) {  // once per (weight type, isa, kernel); the names are string literals
@@ -200,6 +207,7 @@ void linear(const float* a, int64_t lda, int64_t m, const PackedLinear& w, float
     run_q(q, w, g, pool);
   } else {
     const GemmKernel k = select_kernel(w.type());
+#if defined(__x86_64__)  // bf16 activations: the x86 Bf16 level's vdpbf16ps kernels only
     if (k.a_kind == AKind::BF16) {
       const int64_t ld16 = round_up(k_pad2(w.k()), 32);
       uint16_t* a16 = arena.alloc_n<uint16_t>(size_t(m * ld16));
@@ -212,7 +220,9 @@ void linear(const float* a, int64_t lda, int64_t m, const PackedLinear& w, float
       g.a = a16;
       g.lda = ld16;
       run_tasks(k, g, m, ld16 * 2, w.n_panels(), pool);
-    } else {
+    } else
+#endif
+    {
       g.a_kind = AKind::F32;
       g.a = a;
       g.lda = lda;

@@ -2,6 +2,7 @@
 // they are memory-bound and the compiler's SSE2 code of the generic loops is close to the
 // bandwidth there; only AVX-512 (the target machines) gets hand-written rows.
 #include "ffvo/runtime/cpu.h"
+#include "kernels_neon.h"
 #include "vmath_kernels.h"
 
 namespace ffvo {
@@ -18,6 +19,9 @@ const RowKernels kRowKernelsAvx512 = {
 const RowKernels& row_kernels() {
 #if defined(__x86_64__) || defined(_M_X64)
   if (active_isa() >= Isa::Avx512) return kRowKernelsAvx512;
+#endif
+#if defined(__aarch64__)
+  if (active_isa() >= Isa::Neon) return row_kernels_neon();
 #endif
   return kRowKernelsGeneric;
 }
