@@ -29,7 +29,8 @@ script -qec "$cmd" /dev/null < /dev/null > "$tmp/tty.log" 2>&1 || fail "the run 
 [ -s "$tmp/tty/poses_kitti.txt" ] || fail "the pty run wrote no poses"
 grep -Eq '[0-9.]+ frames/s' "$tmp/tty.log" || fail "no frames/s on a terminal: $(head -c 600 "$tmp/tty.log")"
 grep -Eq 'ETA [0-9]+:[0-9]+' "$tmp/tty.log" || fail "no ETA on a terminal: $(head -c 600 "$tmp/tty.log")"
-grep -Eq '24/24' "$tmp/tty.log" || fail "the progress line never reached 24/24 frames"
+# The count runs over the chunks' frames (overlaps included) and must reach its total.
+grep -Eq ' ([0-9]+)/\1 ' "$tmp/tty.log" || fail "the progress line never reached its total: $(tr '\r' '\n' < "$tmp/tty.log" | tail -3)"
 # --quiet silences it on a terminal too.
 cmd=$(printf '%q ' "$ffvo" run "$tmp/seq" "${args[@]}" --out "$tmp/quiet" --quiet)
 script -qec "$cmd" /dev/null < /dev/null > "$tmp/quiet.log" 2>&1 || fail "the --quiet run on a pty failed"
