@@ -19,7 +19,7 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 t_start=$(date +%s)
 
 source "$src/tools/fleet/local_cluster.sh"
-fleet_venv "$venv"
+fleet_venv "$venv" || fail "no Ray venv in $venv"
 py=$FLEET_PY
 fleet="$src/tools/fleet/ffvo_fleet.py"
 

@@ -11,7 +11,7 @@ cpus=${4:-2}
 src=$(cd "$(dirname "$0")/../.." && pwd)
 build=$(cd "$(dirname "$ffvo")/.." && pwd)
 source "$src/tools/fleet/local_cluster.sh"
-fleet_venv "${FFVO_FLEET_VENV:-$build/fleet-venv}"
+fleet_venv "${FFVO_FLEET_VENV:-$build/fleet-venv}" || exit 1
 tmp=$(mktemp -d /tmp/ffvo-bench.XXXXXX)
 cluster_init "$tmp"
 trap 'cluster_teardown; rm -rf "$tmp"' EXIT

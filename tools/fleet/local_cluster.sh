@@ -16,8 +16,11 @@ fleet_venv() {
   FLEET_VENV=$1
   if ! "$FLEET_VENV/bin/python" -c "import ray" 2>/dev/null; then
     echo "local_cluster: installing Ray into $FLEET_VENV" >&2
-    /usr/bin/python3 -m venv "$FLEET_VENV"
-    "$FLEET_VENV/bin/pip" install -q -r "$_cluster_src/tools/requirements-fleet.txt"
+    if ! /usr/bin/python3 -m venv "$FLEET_VENV"; then
+      echo "local_cluster: cannot create a venv with /usr/bin/python3: install Debian's python3-venv" >&2
+      return 1
+    fi
+    "$FLEET_VENV/bin/pip" install -q -r "$_cluster_src/tools/requirements-fleet.txt" || return 1
   fi
   FLEET_PY="$FLEET_VENV/bin/python"
   FLEET_RAY="$FLEET_VENV/bin/ray"
