@@ -110,9 +110,10 @@ def output_errors(ref, out):
         if key not in out or key not in ref:
             continue
         pr, po = ref[key].astype(np.float64), out[key].astype(np.float64)
-        rel = np.einsum("nji,njk->nik", pr[:, :3, :3], po[:, :3, :3])   # R_ref^T R
-        cos = np.clip((np.trace(rel, axis1=1, axis2=2) - 1) / 2, -1, 1)
-        ang = np.degrees(np.arccos(cos))
+        # Angle of R_ref^T R from ||R - R_ref||_F = 2 sqrt(2) sin(angle / 2): unlike arccos of
+        # the trace it stays accurate for the tiny angles of an f32 runtime.
+        diff = np.linalg.norm((po[:, :3, :3] - pr[:, :3, :3]).reshape(-1, 9), axis=1)
+        ang = np.degrees(2 * np.arcsin(np.clip(diff / (2 * np.sqrt(2)), 0, 1)))
         dt = np.linalg.norm(po[:, :3, 3] - pr[:, :3, 3], axis=1)
         e[tag + "_rot_deg_mean"] = float(ang.mean())
         e[tag + "_rot_deg_max"] = float(ang.max())

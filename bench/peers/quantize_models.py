@@ -26,9 +26,14 @@ def ort_int8(work, log):
     os.makedirs(dst_dir, exist_ok=True)
     big = os.path.getsize(src) > 1.8e9 or len(os.listdir(os.path.dirname(src))) > 1
     t0 = time.time()
+    # Only MatMul / Gemm: with Conv included the patch embed becomes ConvInteger, which the CPU
+    # provider implements for u8 weights only ("Could not find an implementation for
+    # ConvInteger(10)" with QInt8), and our int8 blob keeps the patch embed in bf16 anyway.
     quantize_dynamic(src, os.path.join(dst_dir, "model.onnx"), weight_type=QuantType.QInt8,
-                     per_channel=True, use_external_data_format=big)
-    log["ort_int8"] = {"seconds": time.time() - t0, "method": "quantize_dynamic QInt8 per_channel"}
+                     per_channel=True, op_types_to_quantize=["MatMul", "Gemm"],
+                     use_external_data_format=big)
+    log["ort_int8"] = {"seconds": time.time() - t0,
+                       "method": "quantize_dynamic QInt8 per_channel, op_types MatMul+Gemm"}
 
 
 def ov_models(work, log, calib_frames):

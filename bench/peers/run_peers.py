@@ -29,7 +29,7 @@ sys.path.insert(0, HERE)
 
 from peer_common import load_f32, output_errors  # noqa: E402
 
-RUNTIMES = ["ffvo_int8", "ffvo_f32", "ort_int8", "ort_f32", "ov_int8", "ov_f32", "torch_f32"]
+RUNTIMES = ["ffvo_int8", "ffvo_int8_amx", "ffvo_f32", "ort_int8", "ort_f32", "ov_int8", "ov_f32", "torch_f32"]
 
 
 def sh(cmd, **kw):
@@ -105,19 +105,27 @@ def summarize(runs, ref):
             out.append(row)
             continue
         pf = [v for r in ok for v in r["per_frame_ms"]]
+        cpu = [v for r in ok for v in r.get("per_frame_cpu_ms", [])]
+        if cpu:
+            row["per_frame_cpu_ms_median"] = statistics.median(cpu)
         row.update(per_frame_ms_median=statistics.median(pf), per_frame_ms_min=min(pf),
                    peak_rss_mib=max(r["peak_rss_mib"] for r in ok),
                    load_s=statistics.median(r["load_s"] for r in ok), errors=ok[-1].get("errors", {}))
         ours = "ffvo_int8" if "int8" in rt else "ffvo_f32"
-        ratios = []
+        ratios, cpu_ratios = [], []
         for rnd, r in lst:
             mine = next((x for x in runs[rnd] if x["runtime"] == ours and x["threads"] == th
                          and "error" not in x), None)
             if mine and "error" not in r:
                 ratios.append(statistics.median(r["per_frame_ms"]) / statistics.median(mine["per_frame_ms"]))
+                if r.get("per_frame_cpu_ms") and mine.get("per_frame_cpu_ms"):
+                    cpu_ratios.append(statistics.median(r["per_frame_cpu_ms"]) /
+                                      max(statistics.median(mine["per_frame_cpu_ms"]), 1e-9))
         if ratios:
             row["ffvo_speedup_vs_this"] = statistics.median(ratios)
             row["ffvo_speedup_per_round"] = ratios
+        if cpu_ratios:
+            row["ffvo_cpu_speedup_vs_this"] = statistics.median(cpu_ratios)
         out.append(row)
     return out
 
@@ -144,17 +152,18 @@ def goal_check(rows):
 
 
 def fmt_table(rows):
-    hdr = ("| runtime | threads | ms/frame median | min | peak RSS MiB | ffvo speed-up vs it | "
-           "points rel err | pose rot err deg (mean) | pose trans rel err |")
-    lines = [hdr, "|" + "---|" * 9]
+    hdr = ("| runtime | threads | ms/frame median | min | CPU ms/frame | peak RSS MiB | "
+           "ffvo speed-up vs it (wall, CPU) | points rel err | pose rot err deg (mean) | pose trans rel err |")
+    lines = [hdr, "|" + "---|" * 10]
     for r in rows:
         if "error" in r:
-            lines.append(f"| {r['runtime']} | {r['threads']} | failed: {r['error'][:200]} |||||||")
+            lines.append(f"| {r['runtime']} | {r['threads']} | failed: {r['error'][:200]} ||||||||")
             continue
         e = r["errors"]
         lines.append(f"| {r['runtime']} | {r['threads']} | {r['per_frame_ms_median']:.1f} | "
-                     f"{r['per_frame_ms_min']:.1f} | {r['peak_rss_mib']:.0f} | "
-                     f"{r.get('ffvo_speedup_vs_this', float('nan')):.2f} | {e.get('points_rel', 0):.2e} | "
+                     f"{r['per_frame_ms_min']:.1f} | {r.get('per_frame_cpu_ms_median', float('nan')):.1f} | "
+                     f"{r['peak_rss_mib']:.0f} | {r.get('ffvo_speedup_vs_this', float('nan')):.2f}, "
+                     f"{r.get('ffvo_cpu_speedup_vs_this', float('nan')):.2f} | {e.get('points_rel', 0):.2e} | "
                      f"{e.get('pose_rot_deg_mean', 0):.3f} | {e.get('pose_trans_rel', 0):.2e} |")
     return "\n".join(lines)
 
@@ -184,6 +193,10 @@ def main():
     started = datetime.datetime.utcnow()
     m0 = machine()
     runs = []
+    os.makedirs(os.path.join(HERE, "results"), exist_ok=True)
+    name = f"{a.arch}{('_' + a.tag) if a.tag else ''}_{started.strftime('%Y%m%dT%H%M%SZ')}.json"
+    path = os.path.join(HERE, "results", name)
+    partial = os.path.join(work, "partial_" + name)  # every finished worker, in case the run is cut
     for rnd in range(a.rounds):
         rr = []
         for th in threads:
@@ -198,6 +211,8 @@ def main():
                                                         "peak_rss_mib", "errors", "error", "loadavg_end")}),
                       flush=True)
                 rr.append(r)
+                with open(partial, "w") as f:
+                    json.dump(runs + [rr], f)
         runs.append(rr)
     rows = summarize(runs, ref)
     res = {"arch": a.arch, "setup": s, "started_utc": started.isoformat() + "Z",
@@ -206,9 +221,6 @@ def main():
            "quantize": json.load(open(os.path.join(work, "quantize.json"))),
            "settings": {"threads": threads, "rounds": a.rounds, "warmup": a.warmup, "iters": a.iters},
            "command": " ".join(sys.argv), "summary": rows, "goals": goal_check(rows), "runs": runs}
-    os.makedirs(os.path.join(HERE, "results"), exist_ok=True)
-    name = f"{a.arch}{('_' + a.tag) if a.tag else ''}_{started.strftime('%Y%m%dT%H%M%SZ')}.json"
-    path = os.path.join(HERE, "results", name)
     with open(path + ".tmp", "w") as f:
         json.dump(res, f, indent=1)
     os.replace(path + ".tmp", path)

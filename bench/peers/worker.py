@@ -3,7 +3,8 @@
 warm-up runs, timed runs, dump the last outputs in the canonical form, print one JSON line.
 
   worker.py --runtime ort_f32 --work DIR --threads 2 --warmup 1 --iters 3 --dump OUT.safetensors
-  runtimes: torch_f32 ort_f32 ort_int8 ov_f32 ov_int8 ffvo_f32 ffvo_int8 (ffvo_* need --ffvo BIN)
+  runtimes: torch_f32 ort_f32 ort_int8 ov_f32 ov_int8 ffvo_f32 ffvo_int8 ffvo_int8_amx
+  (ffvo_* need --ffvo BIN; ffvo_int8_amx = the int8 blob with FFVO_AMX=1)
 """
 import argparse
 import json
@@ -72,18 +73,22 @@ def make_ov(path, threads, int8):
     return run, info
 
 
-def run_ffvo(a, precision):
+def run_ffvo(a, variant):
+    """variant: f32, int8, or int8_amx (the int8 blob with the opt-in AMX GEMM, FFVO_AMX=1)."""
+    precision = variant.split("_")[0]
+    env = dict(os.environ, FFVO_AMX="1" if variant.endswith("_amx") else "0")
     blob = os.path.join(a.work, f"ffvo_{precision}.ffvo")
     cmd = [a.ffvo, "bench", blob, "--input", os.path.join(a.work, "frames.safetensors"),
            "--threads", str(a.threads), "--warmup", str(a.warmup), "--iters", str(a.iters),
            "--json", "--dump", a.dump]
-    p = subprocess.run(cmd, capture_output=True, text=True)
+    p = subprocess.run(cmd, capture_output=True, text=True, env=env)
     if p.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd)}: exit {p.returncode}: {p.stderr.strip()}")
     j = json.loads(p.stdout)
     t = j["frames"]
     return {"load_s": j["load_s"], "chunk_s": [ms / 1e3 for ms in j["chunk_ms_runs"]],
             "per_frame_ms": [ms / t for ms in j["chunk_ms_runs"]], "peak_rss_mib": j["peak_rss_mib"],
+            "per_frame_cpu_ms": [1e3 * j["cpu_s_per_chunk"] / t] * len(j["chunk_ms_runs"]),
             "info": {"isa": j["isa"], "attention": j["attention"], "gemm_kernel_s8": j["gemm_kernel_s8"],
                      "gemm_peak": j["gemm_peak"], "stage_ms_median": j["stage_ms_median"],
                      "command": " ".join(cmd)}}
@@ -119,14 +124,16 @@ def main():
             res["load_s"] = time.time() - t0
             for _ in range(a.warmup):
                 run(x)
-            times = []
+            times, cpu = [], []
             for _ in range(a.iters):
-                t0 = time.perf_counter()
+                c0, t0 = time.process_time(), time.perf_counter()
                 raw = run(x)
                 times.append(time.perf_counter() - t0)
+                cpu.append(time.process_time() - c0)
             t = x.shape[1]
             res["chunk_s"] = times
             res["per_frame_ms"] = [1e3 * s / t for s in times]
+            res["per_frame_cpu_ms"] = [1e3 * s / t for s in cpu]
             save_f32(a.dump, canonical_outputs([np.asarray(r) for r in raw]))
             res["peak_rss_mib"] = peak_rss_mib()
             res["info"] = info
