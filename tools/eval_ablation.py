@@ -29,7 +29,6 @@ import subprocess
 import sys
 import time
 
-RUN_OPTS = ["--width", "224", "--chunk", "24", "--overlap", "12", "--no-map"]
 
 
 def read_kitti(path):
@@ -112,13 +111,18 @@ def evaluate(ffvo, gt, est, out_json, align):
 def run_model(a, ffvo, seq, blob, head, out_dir):
     if not (a.reuse and os.path.isfile(os.path.join(out_dir, "poses_kitti.txt"))):
         cmd = [ffvo, "run", seq, "--model", blob, "--out", out_dir, "--pose-head", head,
-               "--threads", str(a.threads), "--quiet"] + RUN_OPTS
+               "--threads", str(a.threads), "--quiet"] + run_opts(a)
         t0 = time.time()
         os.makedirs(out_dir, exist_ok=True)
         run(cmd, out_dir + ".log")
         with open(out_dir + ".time", "w") as f:
             f.write(f"{time.time() - t0:.2f}\n")
     return os.path.join(out_dir, "poses_kitti.txt")
+
+
+def run_opts(a):
+    o = ["--width", str(a.width), "--chunk", str(a.chunk), "--overlap", str(a.overlap), "--no-map"]
+    return o + (["--no-loops"] if a.no_loops else [])
 
 
 def mean(xs):
@@ -133,6 +137,10 @@ def main():
     ap.add_argument("--out", required=True, help="output folder for the runs")
     ap.add_argument("--ffvo", default=os.path.join("build", "tools", "ffvo"))
     ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--width", type=int, default=224, help="network input width")
+    ap.add_argument("--chunk", type=int, default=24, help="frames per chunk")
+    ap.add_argument("--overlap", type=int, default=12, help="frames shared by consecutive chunks")
+    ap.add_argument("--no-loops", action="store_true", help="no loop closure")
     ap.add_argument("--json", help="write the summary JSON here")
     ap.add_argument("--reuse", action="store_true", help="keep runs whose poses_kitti.txt already exists")
     ap.add_argument("--check", action="store_true", help="exit 1 when a goal of issue 6 is not met")
@@ -163,7 +171,7 @@ def main():
         per_seq[s] = res
         print(f"{s}: " + "  ".join(f"{m} {res[m]['ate_m']:.3f}" for m in methods), flush=True)
 
-    summary = {"sequences": seqs, "run_options": RUN_OPTS, "per_sequence": per_seq, "mean": {}}
+    summary = {"sequences": seqs, "run_options": run_opts(a), "per_sequence": per_seq, "mean": {}}
     for m in methods:
         summary["mean"][m] = {k: mean([per_seq[s][m][k] for s in seqs])
                               for k in ("ate_m", "ate_pct_path", "rpe_trans_m", "rpe_rot_deg")}

@@ -43,7 +43,11 @@ def main(argv=None):
         st = torch.load(a.src, map_location="cpu")
     except Exception as e:  # unreadable or not a torch file
         sys.exit(f"{a.src}: cannot read training state: {e}")
-    for key in ("model", "opt", "step"):
+    # stage A saves the whole model as "model"; stage B only its trainable "pose_decoder"
+    # (the frozen backbone is pi3_small.safetensors).
+    if "model" not in st and "pose_decoder" not in st:
+        sys.exit(f"{a.src}: not a training state (no 'model' or 'pose_decoder')")
+    for key in ("opt", "step"):
         if key not in st:
             sys.exit(f"{a.src}: not a training state (no '{key}')")
     st["opt"] = pack_moments(st["opt"]) if a.mode == "pack" else unpack_moments(st["opt"])
