@@ -13,7 +13,9 @@ mkdir -p "$out"
 start=$(date +%s)
 
 model=models/ffvo_small_int8.ffvo
-extra=()
+# The shipped small model's confidence head is under-confident (models/README.md): at pi3's
+# default threshold of 0.1 it keeps ~1 k map points of a 240-frame drive, at 0.03 ~135 k.
+extra=(--conf 0.03)
 if [ ! -f "$model" ]; then
   # No trained model has landed yet: run the whole pipeline on the tiny random-weight test
   # model instead, and say so. Its poses and map are meaningless; the pipeline is real.
