@@ -77,6 +77,7 @@ ChunkStore ChunkStore::create(const std::string& dir, const ChunkRunInfo& info, 
     throw Error(dir + ": chunk size " + std::to_string(info.chunk_size) + " / overlap " +
                 std::to_string(info.overlap) + " invalid (need 0 <= overlap < size)");
   make_dirs(dir);
+  remove_stale_temporaries(dir);  // a killed run's half-written chunk file
   ChunkStore s;
   s.dir_ = dir;
   s.info_ = info;

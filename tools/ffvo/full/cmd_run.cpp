@@ -152,6 +152,7 @@ int cmd_run(int argc, char** argv) {
   info.source = src->description();
   info.model = model_path;
   auto spans = plan_chunks(info.n_frames, info.chunk_size, info.overlap);
+  remove_stale_temporaries(out);  // outputs a killed run was writing (poses, map, manifest)
   postopt::ChunkStore store = postopt::ChunkStore::create(out + "/chunks", info, a.has("resume"));
 
   InferOptions io;

@@ -33,4 +33,9 @@ inline void write_file_atomic(const std::string& path, const std::string& s) {
 // Makes the directory and its parents; throws ffvo::Error naming the path on failure.
 void make_dirs(const std::string& path);
 
+// Removes the temporaries ("<name>.tmp.<pid>") that a writer killed mid-write (SIGKILL, power
+// loss) left in `dir`; those of a process that is still alive, other than this one, are kept.
+// Returns how many were removed. A missing folder removes nothing.
+int remove_stale_temporaries(const std::string& dir);
+
 }  // namespace ffvo
