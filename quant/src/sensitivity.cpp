@@ -100,19 +100,23 @@ std::string SensitivityReport::tsv() const {
   return out;
 }
 
+Json error_stats_json(const ErrorStats& e) {
+  Json o = Json::object();
+  o["cosine"] = e.cosine;
+  o["max_abs"] = e.max_abs;
+  o["max_rel"] = std::isfinite(e.max_rel) ? Json(e.max_rel) : Json();
+  o["rmse"] = e.rmse;
+  o["n"] = e.n;
+  o["n_nonfinite"] = e.n_nonfinite;
+  return o;
+}
+
 Json SensitivityReport::to_json() const {
   Json arr = Json::array();
   for (const auto& r : rows_) {
-    Json o = Json::object();
+    Json o = error_stats_json(r.stats);
     o["name"] = r.name;
     o["format"] = r.format;
-    o["cosine"] = r.stats.cosine;
-    o["max_abs"] = r.stats.max_abs;
-    // Infinity has no JSON spelling; null says "undefined" (reference all-zero, test not).
-    o["max_rel"] = std::isfinite(r.stats.max_rel) ? Json(r.stats.max_rel) : Json();
-    o["rmse"] = r.stats.rmse;
-    o["n"] = r.stats.n;
-    o["n_nonfinite"] = r.stats.n_nonfinite;
     arr.push_back(std::move(o));
   }
   return arr;

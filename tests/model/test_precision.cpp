@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "../common/output_compare.h"
 #include "model_test_util.h"
 #include "ffvo/runtime/cpu.h"
 
@@ -12,27 +13,8 @@ namespace {
 
 using namespace testing_util;
 
-double correlation(const std::vector<float>& a, const std::vector<float>& b) {
-  double ma = 0, mb = 0;
-  for (size_t i = 0; i < a.size(); ++i) { ma += a[i]; mb += b[i]; }
-  ma /= double(a.size());
-  mb /= double(b.size());
-  double sab = 0, saa = 0, sbb = 0;
-  for (size_t i = 0; i < a.size(); ++i) {
-    double x = a[i] - ma, y = b[i] - mb;
-    sab += x * y; saa += x * x; sbb += y * y;
-  }
-  return sab / std::sqrt(saa * sbb);
-}
-
-double rotation_error_deg(const Pose& a, const Pose& b) {
-  // angle of Ra^T Rb
-  double tr = 0;
-  for (int i = 0; i < 3; ++i)
-    for (int k = 0; k < 3; ++k) tr += double(a[4 * k + i]) * b[4 * k + i];
-  double c = std::max(-1.0, std::min(1.0, (tr - 1) / 2));
-  return std::acos(c) * 180.0 / M_PI;
-}
+using test_compare::correlation;
+using test_compare::rotation_error_deg;
 
 double trajectory_extent(const std::vector<Pose>& p) {
   double e = 0;

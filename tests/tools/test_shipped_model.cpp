@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "../common/output_compare.h"
 #include "ffvo/model/image_io.h"
 #include "ffvo/model/model.h"
 #include "ffvo/model/preprocess.h"
@@ -56,25 +57,8 @@ const std::vector<float>& clip() {
   return chw;
 }
 
-double correlation(const std::vector<float>& a, const std::vector<float>& b) {
-  double ma = 0, mb = 0;
-  for (size_t i = 0; i < a.size(); ++i) { ma += a[i]; mb += b[i]; }
-  ma /= double(a.size());
-  mb /= double(b.size());
-  double sab = 0, saa = 0, sbb = 0;
-  for (size_t i = 0; i < a.size(); ++i) {
-    double x = a[i] - ma, y = b[i] - mb;
-    sab += x * y; saa += x * x; sbb += y * y;
-  }
-  return sab / std::sqrt(saa * sbb);
-}
-
-double rotation_deg(const model::Pose& a, const model::Pose& b) {
-  double tr = 0;
-  for (int i = 0; i < 3; ++i)
-    for (int k = 0; k < 3; ++k) tr += double(a[4 * k + i]) * b[4 * k + i];
-  return std::acos(std::max(-1.0, std::min(1.0, (tr - 1) / 2))) * 180.0 / M_PI;
-}
+using test_compare::correlation;
+using test_compare::rotation_error_deg;
 
 double distance(const model::Pose& a, const model::Pose& b) {
   double d = 0;
@@ -103,8 +87,8 @@ TEST(ShippedModel, Int8StaysWithinTheBoundsOfF32) {
   double corr_w = correlation(a.world_points, b.world_points);
   double rot = 0, rot_pi3 = 0, terr = 0, terr_pi3 = 0;
   for (int f = 0; f < kFrames; ++f) {
-    rot = std::max(rot, rotation_deg(a.poses[f], b.poses[f]));
-    rot_pi3 = std::max(rot_pi3, rotation_deg(a.pi3_poses[f], b.pi3_poses[f]));
+    rot = std::max(rot, rotation_error_deg(a.poses[f], b.poses[f]));
+    rot_pi3 = std::max(rot_pi3, rotation_error_deg(a.pi3_poses[f], b.pi3_poses[f]));
     terr = std::max(terr, distance(a.poses[f], b.poses[f]));
     terr_pi3 = std::max(terr_pi3, distance(a.pi3_poses[f], b.pi3_poses[f]));
   }

@@ -151,13 +151,9 @@ int cmd_compare(int argc, char** argv) {
     j["height"] = h;
     Json arr = Json::array();
     for (const auto& r : rows) {
-      Json e = Json::object();
+      Json e = quant::error_stats_json(r.e);
       e["name"] = r.name;
       e["kind"] = r.kind;
-      e["max_rel"] = r.e.max_rel;
-      e["max_abs"] = r.e.max_abs;
-      e["cosine"] = r.e.cosine;
-      e["rmse"] = r.e.rmse;
       e["ok"] = r.ok;
       arr.push_back(e);
     }

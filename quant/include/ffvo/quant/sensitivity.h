@@ -23,6 +23,10 @@ struct ErrorStats {
 
 // Accumulates in double. Throws ffvo::Error if n is 0.
 ErrorStats compare(const float* ref, const float* test, size_t n);
+
+// {"cosine", "max_abs", "max_rel", "rmse", "n", "n_nonfinite"}; an infinite max_rel (reference
+// all-zero, test not) is null, as JSON has no spelling for infinity.
+Json error_stats_json(const ErrorStats& e);
 inline ErrorStats compare(const std::vector<float>& ref, const std::vector<float>& test);
 
 struct SensitivityRow {
