@@ -9,6 +9,7 @@
 
 #include "ffvo/model/convert.h"
 #include "ffvo/model/model.h"
+#include "ffvo/model/stage_capture.h"
 #include "ffvo/quant/safetensors.h"
 #include "ffvo/quant/sensitivity.h"
 
@@ -47,22 +48,7 @@ inline std::string tiny_blob(Precision p, bool packed = false) {
   return out;
 }
 
-// Stages captured through the model's hook, laid out as the reference stores them
-// (per-frame stages at frame * rows * cols).
-struct StageCapture {
-  std::map<std::string, std::vector<float>> data;
-  StageHook hook() {
-    return [this](const std::string& name, int frame, const float* d, int64_t rows, int64_t cols,
-                  int64_t ld) {
-      auto& v = data[name];
-      size_t per = size_t(rows * cols);
-      size_t off = frame >= 0 ? size_t(frame) * per : 0;
-      if (v.size() < off + per) v.resize(off + per);
-      for (int64_t r = 0; r < rows; ++r)
-        for (int64_t c = 0; c < cols; ++c) v[off + size_t(r * cols + c)] = d[r * ld + c];
-    };
-  }
-};
+using model::StageCapture;  // ffvo/model/stage_capture.h
 
 // max |a - b| / max |b|
 inline double max_rel_error(const std::vector<float>& test, const std::vector<float>& ref) {

@@ -12,6 +12,7 @@
 #include "args.h"
 #include "command.h"
 #include "ffvo/model/model.h"
+#include "ffvo/model/stage_capture.h"
 #include "ffvo/quant/safetensors.h"
 #include "ffvo/quant/sensitivity.h"
 #include "ffvo/runtime/atomic_file.h"
@@ -21,21 +22,6 @@
 
 namespace ffvo::cli {
 namespace {
-
-// Stages captured through the model's hook, laid out as the reference stores them.
-struct Capture {
-  std::map<std::string, std::vector<float>> data;
-  model::StageHook hook() {
-    return [this](const std::string& name, int frame, const float* d, int64_t rows, int64_t cols,
-                  int64_t ld) {
-      auto& v = data[name];
-      size_t per = size_t(rows * cols), off = frame >= 0 ? size_t(frame) * per : 0;
-      if (v.size() < off + per) v.resize(off + per);
-      for (int64_t r = 0; r < rows; ++r)
-        for (int64_t c = 0; c < cols; ++c) v[off + size_t(r * cols + c)] = d[r * ld + c];
-    };
-  }
-};
 
 std::vector<float> flatten(const std::vector<model::Pose>& poses) {
   std::vector<float> v;
@@ -87,7 +73,7 @@ int cmd_compare(int argc, char** argv) {
   model::ModelOptions mo;
   mo.threads = a.i("threads");
   model::Model net(blob, mo);
-  Capture cap;
+  model::StageCapture cap;
   model::StageHook hook = cap.hook();
   model::RunOptions ro;
   if (a.has("stages")) ro.hook = &hook;
