@@ -52,6 +52,28 @@ inline void finish_s8_rows_shifted(const GemmArgs& g, const uint8_t* pan, int64_
   }
 }
 
+// One S8 panel for the 4-row int8 kernels (plain NEON and SDOT differ only in their tile and its
+// column width): 4-row blocks over [m0, m1), tiles[mr - 1] sums one column block of kColBlock
+// into acc, then finish_s8_rows_shifted stores the rows.
+using S8Tile = void (*)(const uint8_t* a, int64_t lda, const int8_t* w, int64_t groups, int c0,
+                        int32_t* acc);
+inline void s8_panel_4rows(const GemmArgs& g, int64_t p, int64_t m0, int64_t m1, int col_block,
+                           const S8Tile (&tiles)[4]) {
+  const uint8_t* pan = g.w + size_t(p) * g.panel_bytes;
+  const int8_t* w = reinterpret_cast<const int8_t*>(pan + kS8WeightOff);
+  const uint8_t* a = static_cast<const uint8_t*>(g.a);
+  const int64_t groups = k_pad4(g.k) / 4;
+  const int64_t n0 = p * kPanelN, cols = g.n - n0 < kPanelN ? g.n - n0 : kPanelN;
+  alignas(64) int32_t acc[4 * kPanelN];
+  for (int64_t m = m0; m < m1; m += 4) {
+    const int mr = m1 - m < 4 ? int(m1 - m) : 4;
+    const uint8_t* am = a + m * g.lda;
+    for (int c0 = 0; c0 < cols; c0 += col_block)  // column blocks past `cols` are padding
+      tiles[mr - 1](am, g.lda, w, groups, c0, acc);
+    finish_s8_rows_shifted(g, pan, m, mr, n0, cols, acc);
+  }
+}
+
 }  // namespace
 #endif
 

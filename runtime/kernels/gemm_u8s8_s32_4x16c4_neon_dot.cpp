@@ -57,25 +57,8 @@ void tile(const uint8_t* a, int64_t lda, const int8_t* w, int64_t groups, int c0
 }
 
 void panel(const GemmArgs& g, int64_t p, int64_t m0, int64_t m1) {
-  const uint8_t* pan = g.w + size_t(p) * g.panel_bytes;
-  const int8_t* w = reinterpret_cast<const int8_t*>(pan + kS8WeightOff);
-  const uint8_t* a = static_cast<const uint8_t*>(g.a);
-  const int64_t groups = k_pad4(g.k) / 4;
-  const int64_t n0 = p * kPanelN, cols = g.n - n0 < kPanelN ? g.n - n0 : kPanelN;
-  alignas(64) int32_t acc[kMr * kPanelN];
-  for (int64_t m = m0; m < m1; m += kMr) {
-    const int mr = m1 - m < kMr ? int(m1 - m) : kMr;
-    const uint8_t* am = a + m * g.lda;
-    for (int c0 = 0; c0 < cols; c0 += 16) {  // column blocks past `cols` are padding: skipped
-      switch (mr) {
-        case 4: tile<4>(am, g.lda, w, groups, c0, acc); break;
-        case 3: tile<3>(am, g.lda, w, groups, c0, acc); break;
-        case 2: tile<2>(am, g.lda, w, groups, c0, acc); break;
-        default: tile<1>(am, g.lda, w, groups, c0, acc); break;
-      }
-    }
-    finish_s8_rows_shifted(g, pan, m, mr, n0, cols, acc);
-  }
+  static constexpr S8Tile kTiles[4] = {tile<1>, tile<2>, tile<3>, tile<4>};
+  s8_panel_4rows(g, p, m0, m1, 16, kTiles);
 }
 
 }  // namespace
