@@ -2,6 +2,7 @@
 
 #include <chrono>
 
+#include "ffvo/model/pose_gauge.h"
 #include "ffvo/postopt/chunk_schedule.h"
 #include "ffvo/runtime/error.h"
 #include "progress.h"
@@ -55,10 +56,15 @@ postopt::ChunkData to_chunk_data(const model::ChunkOutput& out, const ChunkSpan&
   d.kind = postopt::ChunkKind::kSequential;
   d.id = span.id;
   for (int64_t i = span.begin; i < span.end; ++i) d.frames.push_back(i);
-  const auto& poses = (opts.pose_head == PoseHead::Pi3 || out.poses.empty()) ? out.pi3_poses : out.poses;
-  if (poses.size() != d.frames.size())
+  const bool use_pi3 = opts.pose_head == PoseHead::Pi3 || out.poses.empty();
+  if ((use_pi3 ? out.pi3_poses : out.poses).size() != d.frames.size())
     throw Error(opts.pose_head == PoseHead::Pi3 ? "the model has no pi3 camera head (--pose-head pi3)"
                                                 : "the model produced no poses");
+  // pi3's camera head shares the points' unit (it is trained against scale-aligned points); the
+  // FFVO decoder's translations are in scene units and are brought into the points' unit here,
+  // so that pose * local point is one consistent chunk (model/pose_gauge.h says why).
+  const std::vector<model::Pose> poses =
+      use_pi3 ? out.pi3_poses : model::poses_in_point_units(out.poses, model::ffvo_point_scale(out.poses, out));
   for (const auto& p : poses) d.poses.push_back(to_isometry(p));
   d.height = out.height;
   d.width = out.width;
