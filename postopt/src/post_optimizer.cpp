@@ -1,6 +1,8 @@
 // Streaming chunk alignment, loop closure and pose-graph solve.
 #include "ffvo/postopt/post_optimizer.h"
 
+#include "ffvo/postopt/camera_align.h"
+
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -80,7 +82,7 @@ void PostOptimizer::add_chunk(const ChunkData& c) {
   if (chunks_.empty()) {
     odom_.push_back(Sim3::identity());
   } else {
-    AlignResult r = align_chunks(prev_, c, opt_.align);  // c coords -> prev coords
+    AlignResult r = align_chunks_auto(prev_, c, opt_.align);  // c coords -> prev coords
     report_.sequential.push_back(r);
     odom_.push_back(odom_.back() * r.S);
     PoseGraphEdge e;

@@ -11,6 +11,7 @@ namespace ffvo::postopt {
 const std::vector<FlagSpec>& postopt_flags() {
   static const std::vector<FlagSpec> f = {
       {"se3", "", "SE(3) chunk alignment (metric model) instead of Sim(3)"},
+      {"align-on", "points", "chunk alignment from the shared frames' points or cameras (their poses)"},
       {"huber", "0.05", "Huber threshold on relative (depth-normalised) residuals"},
       {"conf-factor", "0.1", "keep pixels with confidence > factor x median"},
       {"pixel-stride", "1", "use every n-th pixel for alignment"},
@@ -43,6 +44,10 @@ PostoptOptions postopt_options_from(const std::function<std::string(const std::s
   PostoptOptions o;
   o.align.with_scale = get("se3").empty();
   o.align.huber_rel = number(get, "huber", 1e-6, 10);
+  const std::string on = get("align-on");
+  if (on == "points") o.align.on = AlignOn::kPoints;
+  else if (on == "cameras") o.align.on = AlignOn::kCameras;
+  else throw Error("--align-on: '" + on + "' is not points or cameras");
   o.align.conf_factor = number(get, "conf-factor", 0, 1);
   o.align.pixel_stride = int(number(get, "pixel-stride", 1, 1e6));
   o.loops = get("no-loops").empty();

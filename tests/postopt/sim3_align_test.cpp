@@ -1,9 +1,11 @@
 // Umeyama on a known Sim(3) (weighted, and the true LS scale vs VGGT-Long's RMS ratio), Huber
-// IRLS with gross outliers, and chunk alignment from shared frames in two random gauges.
+// IRLS with gross outliers, and chunk alignment from shared frames in two random gauges, on point
+// maps and on camera poses.
 #include <gtest/gtest.h>
 
 #include <random>
 
+#include "ffvo/postopt/camera_align.h"
 #include "ffvo/postopt/chunk_align.h"
 #include "ffvo/postopt/umeyama.h"
 #include "ffvo/runtime/error.h"
@@ -25,6 +27,37 @@ void expect_sim3_near(const Sim3& a, const Sim3& b, double tol) {
   EXPECT_NEAR(a.s, b.s, tol * b.s);
   EXPECT_LT(rotation_angle(a.R * b.R.transpose()), tol);
   EXPECT_LT((a.t - b.t).norm(), tol * (1 + b.t.norm()));
+}
+
+// Ten frames from `first` of a camera moving along z at `speed` (0: standing), seen in the gauge
+// G (world -> chunk), with one fixed world point per (frame, pixel).
+ChunkData make_chunk(int64_t id, int64_t first, const Sim3& G, double speed = 1.0) {
+  ChunkData c;
+  c.id = id;
+  c.height = 6;
+  c.width = 8;
+  c.feature_dim = 2;
+  std::mt19937_64 r2(uint64_t(id) + 100);
+  std::normal_distribution<double> n2;
+  for (int64_t f = first; f < first + 10; ++f) {
+    c.frames.push_back(f);
+    Eigen::Isometry3d w = Eigen::Isometry3d::Identity();  // true camera f: moves along z
+    w.linear() = Eigen::AngleAxisd(0.02 * double(f), Eigen::Vector3d::UnitY()).toRotationMatrix();
+    w.translation() = Eigen::Vector3d(0.1 * double(f), 0, double(f)) * speed;
+    Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+    p.linear() = G.R * w.linear();
+    p.translation() = G * w.translation();
+    c.poses.push_back(p);
+    for (int px = 0; px < 48; ++px) {
+      // A fixed world point per (frame, pixel), seen identically by both chunks up to noise.
+      Eigen::Vector3d local(double(px % 8) - 3.5, double(px / 8) - 2.5, 8 + double((px * 7 + f) % 5));
+      Eigen::Vector3d l = local * G.s * (1 + 0.002 * n2(r2));
+      for (int k = 0; k < 3; ++k) c.points.push_back(float(l[k]));
+      c.conf_logits.push_back(2.f);
+    }
+    c.features.insert(c.features.end(), {1.f, 0.f});
+  }
+  return c;
 }
 
 }  // namespace
@@ -102,41 +135,49 @@ TEST(RobustSim3, HuberIrlsIgnoresGrossOutliers) {
 
 TEST(ChunkAlign, SharedFramesInTwoRandomGauges) {
   std::mt19937_64 rng(11);
-  std::normal_distribution<double> g;
   const Sim3 G1 = random_sim3(rng), G2 = random_sim3(rng);  // world -> chunk gauges
-  auto make = [&](int64_t id, int64_t first, const Sim3& G) {
-    ChunkData c;
-    c.id = id;
-    c.height = 6;
-    c.width = 8;
-    c.feature_dim = 2;
-    std::mt19937_64 r2(uint64_t(id) + 100);
-    std::normal_distribution<double> n2;
-    for (int64_t f = first; f < first + 10; ++f) {
-      c.frames.push_back(f);
-      Eigen::Isometry3d w = Eigen::Isometry3d::Identity();  // true camera f: moves along z
-      w.linear() = Eigen::AngleAxisd(0.02 * double(f), Eigen::Vector3d::UnitY()).toRotationMatrix();
-      w.translation() = Eigen::Vector3d(0.1 * double(f), 0, double(f));
-      Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
-      p.linear() = G.R * w.linear();
-      p.translation() = G * w.translation();
-      c.poses.push_back(p);
-      for (int px = 0; px < 48; ++px) {
-        // A fixed world point per (frame, pixel), seen identically by both chunks up to noise.
-        Eigen::Vector3d local(double(px % 8) - 3.5, double(px / 8) - 2.5, 8 + double((px * 7 + f) % 5));
-        Eigen::Vector3d l = local * G.s * (1 + 0.002 * n2(r2));
-        for (int k = 0; k < 3; ++k) c.points.push_back(float(l[k]));
-        c.conf_logits.push_back(2.f);
-      }
-      c.features.insert(c.features.end(), {1.f, 0.f});
-    }
-    return c;
-  };
-  ChunkData a = make(0, 0, G1), b = make(1, 5, G2);  // frames 5..9 shared
+  ChunkData a = make_chunk(0, 0, G1), b = make_chunk(1, 5, G2);  // frames 5..9 shared
   AlignResult r = align_chunks(a, b, AlignOptions());
   Sim3 truth = G1 * G2.inverse();  // chunk-b coords -> world -> chunk-a coords
   expect_sim3_near(r.S, truth, 5e-3);
   EXPECT_EQ(r.n_points, 5u * 48u);
-  ChunkData c = make(2, 20, G2);  // no shared frames
+  ChunkData c = make_chunk(2, 20, G2);  // no shared frames
   EXPECT_THROW(align_chunks(a, c, AlignOptions()), ffvo::Error);
+}
+
+TEST(CameraAlign, RecoversTheGaugeFromSharedPosesAlone) {
+  std::mt19937_64 rng(12);
+  const Sim3 G1 = random_sim3(rng), G2 = random_sim3(rng);
+  ChunkData a = make_chunk(0, 0, G1), b = make_chunk(1, 5, G2);
+  AlignResult r = align_on_cameras(a, b, AlignOptions());
+  expect_sim3_near(r.S, G1 * G2.inverse(), 1e-9);  // the poses are exact: so is the answer
+  EXPECT_TRUE(r.on_cameras);
+  EXPECT_EQ(r.n_points, 5u);
+  EXPECT_LT(r.rel_rmse, 1e-9);
+  // Pure straight driving (collinear centres) is not degenerate: R comes from the orientations.
+  std::mt19937_64 rng2(13);
+  const Sim3 G3 = random_sim3(rng2);
+  ChunkData c = make_chunk(2, 5, G3, 1.0);
+  AlignOptions on_cams;
+  on_cams.on = AlignOn::kCameras;
+  expect_sim3_near(align_chunks_auto(a, c, on_cams).S, G1 * G3.inverse(), 1e-9);
+}
+
+TEST(CameraAlign, StandingCameraFallsBackToPointMaps) {
+  std::mt19937_64 rng(14);
+  const Sim3 G1 = random_sim3(rng), G2 = random_sim3(rng);
+  ChunkData a = make_chunk(0, 0, G1, 0.0), b = make_chunk(1, 5, G2, 0.0);
+  EXPECT_THROW(align_on_cameras(a, b, AlignOptions()), ffvo::Error);  // no motion, no scale
+  AlignOptions on_cams;
+  on_cams.on = AlignOn::kCameras;
+  AlignResult r = align_chunks_auto(a, b, on_cams);
+  EXPECT_FALSE(r.on_cameras);
+  expect_sim3_near(r.S, G1 * G2.inverse(), 5e-3);
+  ChunkData lone = make_chunk(2, 30, G2);  // one shared frame at most: refused, naming chunks
+  try {
+    align_on_cameras(a, lone, AlignOptions());
+    FAIL() << "expected ffvo::Error";
+  } catch (const ffvo::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("chunk 2 to chunk 0"), std::string::npos) << e.what();
+  }
 }

@@ -18,7 +18,11 @@
 
 namespace ffvo::postopt {
 
+// What a chunk-to-chunk Sim(3) is computed from (camera_align.h says why both exist).
+enum class AlignOn { kPoints, kCameras };
+
 struct AlignOptions {
+  AlignOn on = AlignOn::kPoints;
   bool with_scale = true;      // false: SE(3) (metric models)
   double conf_factor = 0.1;    // keep pixels with both weights > factor * min(median weights)
   double huber_rel = 0.05;     // Huber threshold on relative residuals
@@ -50,6 +54,7 @@ struct AlignResult {
   double rel_median = 0;       // median relative residual (all points)
   double inlier_fraction = 0;  // share of points within the Huber threshold
   double length_scale = 0;     // median target depth (target units): chunk's natural length
+  bool on_cameras = false;     // computed from the shared frames' camera poses
 };
 
 // Robust (Huber IRLS) weighted Sim(3). Throws ffvo::Error with `what` when fewer than
