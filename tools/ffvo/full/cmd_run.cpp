@@ -92,6 +92,7 @@ int cmd_run(int argc, char** argv) {
       .option("stride", "1", "use every n-th frame")
       .option("threads", "0", "worker threads (0: all cores)")
       .option("pose-head", "ffvo", "ffvo | pi3 (pi3's camera head: the ablation baseline)")
+      .option("pose-units", "points", "points | scene: FFVO translations in the points' unit, or as the decoder gives them")
       .option("gt", "", "ground-truth trajectory (KITTI, TUM or EuRoC) for metrics and the render")
       .option("gt-format", "", "kitti | tum | euroc (default: from the file)")
       .option("voxel", "0", "map voxel size in output units (0: 1/100 of the median depth)")
@@ -144,20 +145,26 @@ int cmd_run(int argc, char** argv) {
   log_info("model: %s (%s pose decoder, ISA %s)", model_path.c_str(), net.has_pose_decoder() ? "FFVO" : "no",
            isa_name(active_isa()));
 
+  InferOptions io;
+  io.input_width = a.i("width");
+  io.pose_head = parse_pose_head(a.str("pose-head"));
+  if (a.str("pose-units") != "points" && a.str("pose-units") != "scene")
+    throw Error("--pose-units: '" + a.str("pose-units") + "' is not points or scene");
+  io.ffvo_in_point_units = a.str("pose-units") == "points";
+
   make_dirs(out);
   postopt::ChunkRunInfo info;
   info.n_frames = src->size();
   info.chunk_size = a.i("chunk");
   info.overlap = a.i("overlap");
   info.source = src->description();
-  info.model = model_path;
+  // The pose head and units are part of what a chunk holds: a --resume with others is refused
+  // (the store compares this text) instead of mixing two kinds of chunks.
+  info.model = model_path + " [pose head " + a.str("pose-head") + ", units " + a.str("pose-units") + "]";
   auto spans = plan_chunks(info.n_frames, info.chunk_size, info.overlap);
   remove_stale_temporaries(out);  // outputs a killed run was writing (poses, map, manifest)
   postopt::ChunkStore store = postopt::ChunkStore::create(out + "/chunks", info, a.has("resume"));
 
-  InferOptions io;
-  io.input_width = a.i("width");
-  io.pose_head = parse_pose_head(a.str("pose-head"));
   InferStats st;
   t = Clock::now();
   if (!infer_chunks(*src, net, store, spans, io, &st)) {
@@ -224,6 +231,7 @@ int cmd_run(int argc, char** argv) {
   manifest["chunk_size"] = info.chunk_size;
   manifest["overlap"] = info.overlap;
   manifest["pose_head"] = a.str("pose-head");
+  manifest["pose_units"] = a.str("pose-units");
   manifest["resumed_chunks"] = (long long)st.chunks_skipped;
   manifest["timings"] = timings;
   manifest["peak_rss_mib"] = peak_rss_mib();

@@ -64,7 +64,9 @@ postopt::ChunkData to_chunk_data(const model::ChunkOutput& out, const ChunkSpan&
   // FFVO decoder's translations are in scene units and are brought into the points' unit here,
   // so that pose * local point is one consistent chunk (model/pose_gauge.h says why).
   const std::vector<model::Pose> poses =
-      use_pi3 ? out.pi3_poses : model::poses_in_point_units(out.poses, model::ffvo_point_scale(out.poses, out));
+      use_pi3 ? out.pi3_poses
+              : opts.ffvo_in_point_units ? model::poses_in_point_units(out.poses, model::ffvo_point_scale(out.poses, out))
+                                         : out.poses;
   for (const auto& p : poses) d.poses.push_back(to_isometry(p));
   d.height = out.height;
   d.width = out.width;

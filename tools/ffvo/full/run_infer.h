@@ -25,6 +25,9 @@ enum class PoseHead { Ffvo, Pi3 };
 struct InferOptions {
   int input_width = 0;            // network input width; 0: the model's own (config) or 518
   PoseHead pose_head = PoseHead::Ffvo;
+  // false: the FFVO decoder's translations as trained (scene units, for inspecting the decoder);
+  // true: brought into the points' unit so pose * point is consistent (model/pose_gauge.h).
+  bool ffvo_in_point_units = true;
   bool store_colors = true;
 };
 

@@ -21,9 +21,12 @@ namespace ffvo::model {
 
 // beta above, from `poses` (camera-to-world) and the chunk's local points; pixels whose
 // sigmoid(confidence) is at most min_conf are left out (the sky: trained to confidence 0), at most
-// ~max_samples pixels are visited. Returns 0 when no pixel qualifies or no positive root exists
+// ~max_samples pixels are visited. The ground truth's "valid points" are all non-sky pixels, so the
+// threshold must drop only what the network is sure is junk: on six training drives of the shipped
+// model, mean ATE 6.24 / 5.53 / 5.30 / 5.30 m at 0.1 / 0.03 / 0.01 / 0 (docs/ablation.md), hence
+// 0.01 (a higher one keeps only the nearest, most confident pixels and biases beta up). Returns 0 when no pixel qualifies or no positive root exists
 // (the cameras moved further than the scene is deep: then there is no scene unit to read).
-double ffvo_point_scale(const std::vector<Pose>& poses, const ChunkOutput& out, double min_conf = 0.1,
+double ffvo_point_scale(const std::vector<Pose>& poses, const ChunkOutput& out, double min_conf = 0.01,
                         size_t max_samples = 200000);
 
 // The poses with translations divided by beta (beta <= 0: unchanged).
