@@ -7,3 +7,11 @@ target_include_directories(ffvo_runtime PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}/kernels)
 target_link_libraries(ffvo_runtime PUBLIC Threads::Threads)
+# A sanitized build's static libraries need the sanitizer runtime wherever they are linked, also
+# in a project that find_package(ffvo)s an installed copy (tests/cli/install_consumer.sh).
+if(FFVO_SANITIZE)
+  target_link_options(ffvo_runtime INTERFACE -fsanitize=address,undefined)
+endif()
+if(FFVO_TSAN)
+  target_link_options(ffvo_runtime INTERFACE -fsanitize=thread)
+endif()

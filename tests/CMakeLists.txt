@@ -61,7 +61,12 @@ if(NOT FFVO_RUNTIME_ONLY)
       list(APPEND libs ffvo_cli ffvo_postopt ffvo_map ffvo_viewer ffvo_synth ffvo_model ffvo_quant)
     endif()
     ffvo_add_test_area(${area} ${libs})
-    if(TARGET test_${area})
+    if(TARGET test_${area} AND area STREQUAL "viewer")
+      # The GLFW window tests on their own entry: under ASan they run without leak detection
+      # (below), the offscreen tests keep it.
+      add_test(NAME viewer COMMAND test_viewer --gtest_filter=-Window.*)
+      add_test(NAME viewer_window COMMAND test_viewer --gtest_filter=Window.*)
+    elseif(TARGET test_${area})
       add_test(NAME ${area} COMMAND test_${area})
     endif()
   endforeach()
@@ -71,5 +76,18 @@ if(NOT FFVO_RUNTIME_ONLY)
   foreach(t ${cli_tests})
     get_filename_component(n ${t} NAME_WE)
     add_test(NAME cli_${n} COMMAND bash ${t} $<TARGET_FILE:ffvo> ${FFVO_SHARED_DIR})
+  endforeach()
+endif()
+
+# Under ASan, the two tests that open a GLFW window run without LeakSanitizer: the GL driver that
+# GLFW loads under Xvfb (Mesa's GLX/DRI) leaks 112 bytes in 2 allocations and is unloaded before
+# the exit-time report, so its frames show as <unknown module> and no suppression can name them
+# (docs/hardening.md). Address and UB checks stay on; every other test keeps leak detection.
+if(FFVO_SANITIZE AND NOT FFVO_RUNTIME_ONLY)
+  set(no_leaks "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1")
+  foreach(t viewer_window cli_render_view_window)
+    if(TEST ${t})
+      set_tests_properties(${t} PROPERTIES ENVIRONMENT "${no_leaks}")
+    endif()
   endforeach()
 endif()

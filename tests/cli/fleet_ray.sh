@@ -88,10 +88,14 @@ cat "$tmp/fleet1.out"
 [ "$killed" -ge 2 ] || fail "the long drive's ffvo was not killed mid-run (committed=$killed): $(cat "$tmp/fleet1.err")"
 [ $rc = 1 ] || fail "fleet exit $rc, expected 1 (one corrupt drive): $(tail -20 "$tmp/fleet1.err")"
 
-# The summary, checked field by field.
-"$py" - "$root" "$killed" <<'PY' || fail "summary check failed (see above)"
+# The summary, checked field by field. The declared memory is the estimate for a normal build;
+# an AddressSanitizer build adds shadow memory and a quarantine on top (about 1.2-2x here), so
+# there the RSS bound is 3x the estimate: still a bound, not a pass for any size.
+rss_slack=1
+case "$(ldd "$ffvo" 2>/dev/null || true)" in *libasan*) rss_slack=3 ;; esac  # not a pipe into grep -q: pipefail + SIGPIPE
+"$py" - "$root" "$killed" "$rss_slack" <<'PY' || fail "summary check failed (see above)"
 import json, os, sys
-root, killed = sys.argv[1], int(sys.argv[2])
+root, killed, rss_slack = sys.argv[1], int(sys.argv[2]), float(sys.argv[3])
 s = json.load(open(os.path.join(root, "summary.json")))
 by = {r["id"]: r for r in s["per_drive"]}
 errs = []
@@ -110,7 +114,7 @@ for d, n in frames.items():
     check(r.get("frames") == n and r.get("poses") == n, f"{d}: frames {r.get('frames')} poses {r.get('poses')} != {n}")
     check(os.path.isfile(os.path.join(root, d, "DONE.json")), f"{d}: no DONE.json")
     check(r["declared"]["memory"] > 0 and r["declared"]["num_cpus"] == 1, f"{d}: declared {r['declared']}")
-    check(r["peak_rss_mib"] * 2**20 < r["declared"]["memory"], f"{d}: RSS {r['peak_rss_mib']} MiB above the declared {r['declared']['memory']}")
+    check(r["peak_rss_mib"] * 2**20 < rss_slack * r["declared"]["memory"], f"{d}: RSS {r['peak_rss_mib']} MiB above {rss_slack} x the declared {r['declared']['memory']}")
     has_gt = d != "d3"
     check((r.get("ate_m") is not None) == has_gt and (r.get("rpe_trans_m") is not None) == has_gt, f"{d}: ATE/RPE {r.get('ate_m')} {r.get('rpe_trans_m')}")
 for d in ("d0", "d1", "d2", "d3", "d6"):
