@@ -137,18 +137,24 @@ void bench_block(Type type, const Shape& s, ThreadPool* pool, int threads, int r
 
   std::vector<Impl> impls;
   if (type == Type::Int8) {
-    impls.push_back({std::string("ffvo ") + gemm_kernel_name(wt),
-                     [&] { linear_q(rows, packed, c.data(), s.n, Epilogue{}, pool); }});
-    if (set_amx_enabled(true)) {  // the opt-in AMX kernel on the same packed weights
+    // The VNNI kernel, then AMX (the default where the CPU has it) on the same packed weights;
+    // each closure sets its own path, so the order of runs does not matter.
+    set_amx_enabled(false);
+    impls.push_back({std::string("ffvo ") + gemm_kernel_name(wt), [&] {
+                       set_amx_enabled(false);
+                       linear_q(rows, packed, c.data(), s.n, Epilogue{}, pool);
+                     }});
+    const bool amx = set_amx_enabled(true);
+    if (amx) {
       impls.push_back({std::string("ffvo ") + gemm_kernel_name(wt), [&] {
                          set_amx_enabled(true);
                          linear_q(rows, packed, c.data(), s.n, Epilogue{}, pool);
-                         set_amx_enabled(false);
                        }});
     }
-    set_amx_enabled(false);
-    impls.push_back({"ffvo linear() incl. quantize",
-                     [&] { linear(a.data(), s.k, s.m, packed, c.data(), s.n, Epilogue{}, pool); }});
+    impls.push_back({std::string("ffvo linear() incl. quantize") + (amx ? " (amx)" : ""), [&] {
+                       set_amx_enabled(true);  // the default path
+                       linear(a.data(), s.k, s.m, packed, c.data(), s.n, Epilogue{}, pool);
+                     }});
   } else if (type == Type::Bf16 && active_isa() >= Isa::Bf16) {
     // Both BF16 paths on the same packed weights: vdpbf16ps, and widened weights with FMA.
     for (Bf16Path path : {Bf16Path::Dot, Bf16Path::Widen}) {

@@ -1,5 +1,6 @@
-// AMX int8 GEMM (TDPBUSD: u8 × s8, int32 accumulation), opt-in (FFVO_AMX=1 or
-// set_amx_enabled): the same int32 sums as the VNNI kernel, bit for bit.
+// AMX int8 GEMM (TDPBUSD: u8 × s8, int32 accumulation), the default S8 path where the CPU has
+// AMX-INT8 (FFVO_AMX=0 or set_amx_enabled(false) turns it off): the same int32 sums as the VNNI
+// kernel, bit for bit.
 // Tiles: tmm0..3 = C (2 × 2 blocks of 16 rows × 16 int32 columns), tmm4..5 = A (16 rows ×
 // 64 u8 = 16 k groups), tmm6..7 = B (16 k groups × 16 columns × 4 s8, read straight from the
 // packed S8 panel at its 256-byte group stride). A 32-row block covers the 64-column panel in

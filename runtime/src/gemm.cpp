@@ -47,8 +47,10 @@ bool bf16_dot_wanted() {
 bool amx_wanted() {
   int v = g_amx.load(std::memory_order_relaxed);
   if (v < 0) {
+    // On by default where the CPU has AMX-INT8 and Linux grants the tile state (it gives VNNI's
+    // sums bit for bit); FFVO_AMX=0 turns it off.
     const char* s = std::getenv("FFVO_AMX");
-    v = s && *s && *s != '0';
+    v = !(s && *s == '0');
     g_amx.store(v, std::memory_order_relaxed);
   }
   return v != 0;

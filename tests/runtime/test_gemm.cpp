@@ -457,11 +457,13 @@ TEST(Gemm, NoHeapAllocationAfterWarmUp) {
   }
 }
 
-// AMX (opt-in) must give the VNNI kernel's int32 sums and therefore bitwise the same outputs,
-// including K tails (< 64 k), partial 32-row blocks and all epilogues; skipped without AMX.
+// AMX must give the VNNI kernel's int32 sums and therefore bitwise the same outputs, including
+// K tails (< 64 k), partial 32-row blocks and all epilogues; skipped without AMX.
 TEST(Gemm, Int8AmxMatchesVnniBitwise) {
+  const char* env = std::getenv("FFVO_AMX");
+  const bool amx_default = !(env && *env == '0');  // restored at the end for the other tests
   if (!set_amx_enabled(true)) {
-    set_amx_enabled(false);
+    set_amx_enabled(amx_default);
     GTEST_SKIP() << "AMX not used at isa " << isa_name(active_isa());
   }
   const std::string amx_name = gemm_kernel_name(WeightType::S8);
@@ -498,4 +500,5 @@ TEST(Gemm, Int8AmxMatchesVnniBitwise) {
     EXPECT_EQ(0, std::memcmp(c_v.data(), c_a.data(), c_v.size() * 4)) << "M=" << s.m << " K=" << s.k;
     ++seed;
   }
+  set_amx_enabled(amx_default);
 }

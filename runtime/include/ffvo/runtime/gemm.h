@@ -158,9 +158,8 @@ enum class Bf16Path : uint8_t { Auto = 0, Dot = 1, Widen = 2 };
 void set_bf16_path(Bf16Path p);
 
 // S8 layers through AMX (TDPBUSD) at the Bf16 level when the CPU has AMX-INT8 and Linux grants
-// the tile state: the same int32 sums as VNNI, bit for bit. Opt-in for now (new code, measured
-// 1.5-2.5x VNNI in oneDNN on this host): FFVO_AMX=1 or set_amx_enabled(true). Returns whether
-// AMX will be used.
+// the tile state: the same int32 sums as VNNI, bit for bit. On by default (docs/perf_gemm.md,
+// "AMX"); FFVO_AMX=0 or set_amx_enabled(false) turns it off. Returns whether AMX will be used.
 bool set_amx_enabled(bool on);
 
 // Name of the microkernel linear() uses for t at the active ISA level, e.g.
