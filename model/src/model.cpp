@@ -51,7 +51,10 @@ Model::Model(const std::string& blob_path, const ModelOptions& opts) {
   } else if (opts.attention == "bf16") {
     ctx_.attn = AttnPrecision::BF16;
   } else if (opts.attention == "auto") {
-    ctx_.attn = weights_->precision() == "f32" ? AttnPrecision::F32 : AttnPrecision::BF16;
+    // bf16 attention only where bf16 arithmetic is fast: on Intel cores vdpbf16ps makes the
+    // flash kernel 0.7x the f32 one (docs/perf_attention.md), and below the Bf16 level "bf16"
+    // means f32 with extra rounding. K/V are packed one head at a time: 25 MiB in f32 at T = 120.
+    ctx_.attn = weights_->precision() != "f32" && bf16_arithmetic_fast() ? AttnPrecision::BF16 : AttnPrecision::F32;
   } else {
     throw Error("model: unknown attention precision '" + opts.attention + "' (auto|f32|bf16)");
   }

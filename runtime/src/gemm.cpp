@@ -256,6 +256,14 @@ const char* gemm_kernel_name(WeightType t) { return select_kernel(t).name; }
 
 void set_bf16_path(Bf16Path p) { g_bf16_path.store(int(p), std::memory_order_relaxed); }
 
+bool bf16_arithmetic_fast() {
+#if defined(__x86_64__)
+  return active_isa() >= Isa::Bf16 && bf16_dot_wanted();
+#else
+  return false;
+#endif
+}
+
 bool set_amx_enabled(bool on) {
   g_amx.store(on ? 1 : 0, std::memory_order_relaxed);
 #if defined(__x86_64__)

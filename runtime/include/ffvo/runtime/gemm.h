@@ -157,6 +157,12 @@ void quantize_rows(const float* x, int64_t ld, int64_t m, int64_t k, QuantizedRo
 enum class Bf16Path : uint8_t { Auto = 0, Dot = 1, Widen = 2 };
 void set_bf16_path(Bf16Path p);
 
+// Whether bf16 arithmetic (vdpbf16ps) is the fast way to compute on this CPU at the active ISA
+// level: the choice the BF16 GEMM path makes (Dot), so true on AMD Zen 4/5 and false on Intel
+// cores, where vdpbf16ps runs at about a third of the FMA instruction rate (docs/performance.md),
+// and wherever the ISA has no bf16 instructions. The model picks its attention precision by it.
+bool bf16_arithmetic_fast();
+
 // S8 layers through AMX (TDPBUSD) at the Bf16 level when the CPU has AMX-INT8 and Linux grants
 // the tile state: the same int32 sums as VNNI, bit for bit. On by default (docs/perf_gemm.md,
 // "AMX"); FFVO_AMX=0 or set_amx_enabled(false) turns it off. Returns whether AMX will be used.
