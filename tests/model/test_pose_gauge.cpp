@@ -67,7 +67,8 @@ TEST(PoseGauge, ScaleMakesTheMeanPointDistanceOneAndIgnoresTheSky) {
     ChunkOutput o = make_chunk(12, 0.05, unit, &P);
     double beta = ffvo_point_scale(P, o);
     ASSERT_GT(beta, 0);
-    EXPECT_NEAR(mean_distance(P, o, beta), 1.0, 1e-9);
+    // 1e-6, not tighter: the two sides may contract multiply-adds differently (aarch64 FMA).
+    EXPECT_NEAR(mean_distance(P, o, beta), 1.0, 1e-6);
     // Points sit at ~2 scene units in a unit `unit` times smaller: beta is about unit / 2 (the
     // sky pixel at 1000 would pull it down 20-fold if it counted).
     EXPECT_GT(beta, 0.2 * unit);
