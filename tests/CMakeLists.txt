@@ -84,7 +84,9 @@ endif()
 # the exit-time report, so its frames show as <unknown module> and no suppression can name them
 # (docs/hardening.md). Address and UB checks stay on; every other test keeps leak detection.
 if(FFVO_SANITIZE AND NOT FFVO_RUNTIME_ONLY)
-  set(no_leaks "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1")
+  # The options of the configuring environment (tools/ci/sanitizers.sh exports them before cmake)
+  # with leak detection turned off: ASan takes the last value of a repeated flag.
+  set(no_leaks "ASAN_OPTIONS=$ENV{ASAN_OPTIONS}:detect_leaks=0")
   foreach(t viewer_window cli_render_view_window)
     if(TEST ${t})
       set_tests_properties(${t} PROPERTIES ENVIRONMENT "${no_leaks}")

@@ -7,8 +7,10 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
 #include <string>
 
+#include "chunk_geometry.h"
 #include "ffvo/runtime/error.h"
 
 namespace ffvo::postopt {
@@ -31,25 +33,14 @@ SharedPoses shared_poses(const ChunkData& target, const ChunkData& source) {
   return s;
 }
 
-// Median distance of the target's points from their cameras over the shared frames (a sample):
-// the chunk's natural length, so residuals read as "fraction of scene depth" as in align_chunks.
-double median_depth(const ChunkData& target, const ChunkData& source) {
-  if (target.points.empty()) return 0;
-  std::map<int64_t, bool> shared;
-  for (int64_t f : source.frames) shared[f] = true;
-  const size_t hw = target.pixels();
-  std::vector<double> d;
-  for (size_t f = 0; f < target.n_frames(); ++f) {
-    if (!shared.count(target.frames[f])) continue;
-    for (size_t p = 0; p < hw; p += std::max<size_t>(1, hw / 256)) {
-      const float* x = &target.points[(f * hw + p) * 3];
-      double r = std::sqrt(double(x[0]) * x[0] + double(x[1]) * x[1] + double(x[2]) * x[2]);
-      if (std::isfinite(r) && r > 0) d.push_back(r);
-    }
-  }
-  if (d.empty()) return 0;
-  std::nth_element(d.begin(), d.begin() + long(d.size() / 2), d.end());
-  return d[d.size() / 2];
+// The target's median point distance over the shared frames: residuals then read as "fraction
+// of scene depth", as in align_chunks.
+double shared_depth(const ChunkData& target, const ChunkData& source) {
+  const std::set<int64_t> shared(source.frames.begin(), source.frames.end());
+  std::vector<size_t> slots;
+  for (size_t f = 0; f < target.n_frames(); ++f)
+    if (shared.count(target.frames[f])) slots.push_back(f);
+  return median_point_distance(target, slots);
 }
 
 Sim3 solve(const SharedPoses& sp, const std::vector<double>& w, bool with_scale) {
@@ -94,16 +85,8 @@ AlignResult align_on_cameras(const ChunkData& target, const ChunkData& source, c
   r.on_cameras = true;
   r.n_points = n;
   // Spreads of both centre sets about their means: the scale is only as good as the motion.
-  auto spread = [](const std::vector<Eigen::Isometry3d>& v) {
-    Eigen::Vector3d m = Eigen::Vector3d::Zero();
-    for (const auto& p : v) m += p.translation();
-    m /= double(v.size());
-    double s = 0;
-    for (const auto& p : v) s += (p.translation() - m).squaredNorm();
-    return std::sqrt(s / double(v.size()));
-  };
-  const double spread_dst = spread(sp.dst), spread_src = spread(sp.src);
-  double L = median_depth(target, source);
+  const double spread_dst = centre_spread(sp.dst), spread_src = centre_spread(sp.src);
+  double L = shared_depth(target, source);
   if (!(L > 0)) L = spread_dst;
   r.length_scale = L;
   if (!(spread_src > min_spread * L) || !(spread_dst > min_spread * L))
@@ -139,9 +122,7 @@ AlignResult align_on_cameras(const ChunkData& target, const ChunkData& source, c
   r.S = S;
   r.rel_rmse = std::sqrt(sr / double(n));
   r.inlier_fraction = double(inl) / double(n);
-  std::vector<double> m = rel;
-  std::nth_element(m.begin(), m.begin() + long(n / 2), m.end());
-  r.rel_median = m[n / 2];
+  r.rel_median = median_of(rel);
   if (!S.all_finite() || !(S.s > 0)) throw Error(what + ": alignment diverged (non-finite or non-positive scale)");
   return r;
 }

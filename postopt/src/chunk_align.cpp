@@ -2,6 +2,8 @@
 // weighted Umeyama closed form.
 #include "ffvo/postopt/chunk_align.h"
 
+#include "chunk_geometry.h"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -14,13 +16,6 @@ namespace ffvo::postopt {
 namespace {
 
 double sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
-
-double median_of(std::vector<double> v) {
-  if (v.empty()) return 0;
-  size_t m = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + long(m), v.end());
-  return v[m];
-}
 
 }  // namespace
 

@@ -1,6 +1,7 @@
 // Streaming chunk alignment, loop closure and pose-graph solve.
 #include "ffvo/postopt/post_optimizer.h"
 
+#include "chunk_geometry.h"
 #include "ffvo/postopt/camera_align.h"
 
 #include <chrono>
@@ -54,29 +55,13 @@ void PostOptimizer::add_chunk(const ChunkData& c) {
                 std::to_string(c.feature_dim) + ", earlier chunks " + std::to_string(dim_));
   double t0 = now_s();
   Node n{c.id, c.frames, c.poses, 1.0, Eigen::Vector3d::Zero()};
-  // The chunk's natural length: median distance of its confident points from their cameras.
+  // The chunk's natural length: median distance of its points from their cameras (every 8th of
+  // its frames); its extent: RMS camera distance from the centroid, at least that length.
   {
-    std::vector<double> d;
-    const size_t hw = c.pixels();
-    for (size_t f = 0; f < c.n_frames(); f += std::max<size_t>(1, c.n_frames() / 8))
-      for (size_t p = 0; p < hw; p += std::max<size_t>(1, hw / 256)) {
-        const float* x = &c.points[(f * hw + p) * 3];
-        double r = std::sqrt(double(x[0]) * x[0] + double(x[1]) * x[1] + double(x[2]) * x[2]);
-        if (std::isfinite(r) && r > 0) d.push_back(r);
-      }
-    double depth = 0;
-    if (!d.empty()) {
-      std::nth_element(d.begin(), d.begin() + long(d.size() / 2), d.end());
-      depth = d[d.size() / 2];
-    }
-    // Extent: RMS camera distance from the centroid, at least the median depth.
-    Eigen::Vector3d cen = Eigen::Vector3d::Zero();
-    for (const auto& p : c.poses) cen += p.translation();
-    cen /= double(c.n_frames());
-    double ms = 0;
-    for (const auto& p : c.poses) ms += (p.translation() - cen).squaredNorm();
-    n.centre = cen;
-    n.length = std::max(std::sqrt(ms / double(c.n_frames())), depth);
+    std::vector<size_t> slots;
+    for (size_t f = 0; f < c.n_frames(); f += std::max<size_t>(1, c.n_frames() / 8)) slots.push_back(f);
+    const double depth = median_point_distance(c, slots);
+    n.length = std::max(centre_spread(c.poses, &n.centre), depth);
     if (!(n.length > 0)) n.length = 1.0;
   }
   if (chunks_.empty()) {

@@ -63,10 +63,9 @@ postopt::ChunkData to_chunk_data(const model::ChunkOutput& out, const ChunkSpan&
   // pi3's camera head shares the points' unit (it is trained against scale-aligned points); the
   // FFVO decoder's translations are in scene units and are brought into the points' unit here,
   // so that pose * local point is one consistent chunk (model/pose_gauge.h says why).
-  const std::vector<model::Pose> poses =
-      use_pi3 ? out.pi3_poses
-              : opts.ffvo_in_point_units ? model::poses_in_point_units(out.poses, model::ffvo_point_scale(out.poses, out))
-                                         : out.poses;
+  std::vector<model::Pose> poses = use_pi3 ? out.pi3_poses : out.poses;
+  if (!use_pi3 && opts.ffvo_in_point_units)
+    poses = model::poses_in_point_units(poses, model::ffvo_point_scale(poses, out));
   for (const auto& p : poses) d.poses.push_back(to_isometry(p));
   d.height = out.height;
   d.width = out.width;

@@ -51,8 +51,10 @@ struct ChunkOutput {
   int frames = 0, height = 0, width = 0;
   std::vector<float> local_points;  // [T][H][W][3], camera frame (OpenCV), z = depth > 0
   std::vector<float> conf;          // [T][H][W] logits
-  std::vector<float> world_points;  // [T][H][W][3] = pose · local (FFVO poses, else pi3's)
-  std::vector<Pose> poses;          // FFVO, camera-to-world; empty without a pose decoder
+  // [T][H][W][3] = pose · local (FFVO poses, else pi3's), as the reference composes it. With FFVO
+  // poses the two factors are in different units; pose_gauge.h brings the poses into the points'.
+  std::vector<float> world_points;
+  std::vector<Pose> poses;          // FFVO, camera-to-world, scene units; empty without a pose decoder
   std::vector<Pose> pi3_poses;      // pi3 camera head; empty when the blob has none
   // Per-frame descriptors for loop detection: the mean camera token c̄_t (T x pd_dim; empty
   // without a pose decoder) and the decoder features averaged over the patch tokens
