@@ -1,7 +1,8 @@
 // Flash-attention benchmark: ffvo::attention() at head_dim 64, f32 and bf16, against the
-// register-loop peak of the arithmetic each uses (FMA for f32, vdpbf16ps for bf16) measured in
-// the same process right before each block (the host is shared; % of peak is the figure that
-// survives the noise). Also LayerNorm -> per-token quantize in GB/s.
+// register-loop peak of the arithmetic each uses (FMA for f32; vdpbf16ps, or TDPBF16PS where the
+// bf16 kernel runs on AMX tiles) measured in the same process right before each block (the host
+// is shared; % of peak is the figure that survives the noise). Also LayerNorm -> per-token
+// quantize in GB/s.
 //
 //   bench_attention [--threads 1,2] [--reps 3] [--n 8192] [--heads 1] [--ld 3072] [--only f32|bf16]
 //
@@ -139,7 +140,11 @@ int main(int argc, char** argv) {
       if (p == AttnPrecision::BF16 && !have_bf16) continue;
       if (!only.empty() && only != (p == AttnPrecision::F32 ? "f32" : "bf16")) continue;
       a.precision = p;
-      const PeakKind pk = p == AttnPrecision::F32 ? PeakKind::Fma32 : PeakKind::Bf16;
+      // Each kernel against the peak of the instruction it computes with.
+      const bool amx = std::string(attention_kernel_name(p)) == "flash_bf16_amx";
+      const PeakKind pk = p == AttnPrecision::F32 ? PeakKind::Fma32
+                          : amx                   ? PeakKind::AmxBf16
+                                                  : PeakKind::Bf16;
       std::vector<double> gf, gc, peaks, cpeaks;
       for (int r = 0; r < reps; ++r) {  // peak and kernel interleaved, rep by rep
         peaks.push_back(measure_peak(pk, t, 0.2));
@@ -149,8 +154,9 @@ int main(int argc, char** argv) {
         gc.push_back(flops / tm.cpu * 1e-9);
       }
       const Stats g = stats_of(gf), c = stats_of(gc), pw = stats_of(peaks), pc = stats_of(cpeaks);
-      std::printf("| attention %s %lldx%lld hd64 heads %d | %d | %.1f | %.1f | %.1f | %.1f %% | %.1f | %.1f | %.1f %% |\n",
-                  p == AttnPrecision::F32 ? "f32" : "bf16", (long long)n, (long long)n, heads, t,
+      std::printf("| attention %s (%s) %lldx%lld hd64 heads %d | %d | %.1f | %.1f | %.1f | %.1f %% | %.1f | %.1f | %.1f %% |\n",
+                  p == AttnPrecision::F32 ? "f32" : "bf16", attention_kernel_name(p),
+                  (long long)n, (long long)n, heads, t,
                   g.min, g.median, pw.median, 100.0 * g.median / pw.median, c.median, pc.median,
                   100.0 * c.median / pc.median);
       std::fflush(stdout);

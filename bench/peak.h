@@ -16,9 +16,13 @@
 #include <thread>
 #include <vector>
 
+#include "amx_tiles.h"
+#include "ffvo/runtime/cpu.h"
+
 namespace ffvo_bench {
 
-enum class PeakKind { Fma32, Vnni8, Bf16 };
+// AmxBf16: TDPBF16PS on tiles (only where ffvo::amx_tiles_permitted() and the CPU has AMX-BF16).
+enum class PeakKind { Fma32, Vnni8, Bf16, AmxBf16 };
 
 // Operations (FLOP or integer OP: a multiply-add counts 2) per instruction, 512-bit forms.
 inline double peak_ops_per_instr(PeakKind k) {
@@ -26,8 +30,13 @@ inline double peak_ops_per_instr(PeakKind k) {
     case PeakKind::Fma32: return 2.0 * 16;
     case PeakKind::Vnni8: return 2.0 * 64;
     case PeakKind::Bf16: return 2.0 * 32;
+    case PeakKind::AmxBf16: return 2.0 * 16 * 16 * 32;  // a 16 x 16 tile, 32 bf16 per row
   }
   return 0;
+}
+
+inline bool amx_bf16_peak_available() {
+  return ffvo::cpu_features().amx_bf16 && ffvo::amx_tiles_permitted();
 }
 
 // The loops are inline assembly: GCC 12 keeps an array of 24 __m512 accumulators partly in
@@ -67,6 +76,27 @@ __attribute__((target("avx512f,avx512bw,avx512bf16"))) inline int64_t peak_loop_
   return n * 24;
 }
 
+// Four independent accumulator tiles (the attention kernel's 2 x 2 block), A and B tiles loaded
+// once from a zero buffer: register tiles only, as the loops above.
+inline int64_t peak_loop_amx_bf16(int64_t iters) {
+  alignas(64) static const uint8_t zeros[1024] = {};
+  const int64_t n = iters, stride = 64;
+  ffvo::amx::configure_tiles();
+  __asm__ volatile(
+      "tilezero %%tmm0\n\ttilezero %%tmm1\n\ttilezero %%tmm2\n\ttilezero %%tmm3\n\t"
+      "tileloadd (%[z],%[s],1), %%tmm4\n\ttileloadd (%[z],%[s],1), %%tmm5\n\t"
+      "tileloadd (%[z],%[s],1), %%tmm6\n\ttileloadd (%[z],%[s],1), %%tmm7\n\t"
+      "1:\n\t"
+      "tdpbf16ps %%tmm6, %%tmm4, %%tmm0\n\ttdpbf16ps %%tmm7, %%tmm4, %%tmm1\n\t"
+      "tdpbf16ps %%tmm6, %%tmm5, %%tmm2\n\ttdpbf16ps %%tmm7, %%tmm5, %%tmm3\n\t"
+      "dec %[n]\n\tjnz 1b\n\t"
+      : [n] "+r"(iters)
+      : [z] "r"(zeros), [s] "r"(stride)
+      : "cc", "memory");
+  ffvo::amx::release_tiles();
+  return n * 4;
+}
+
 #undef FFVO_PEAK_ASM
 #undef ZERO24
 #undef OP24
@@ -78,6 +108,7 @@ inline double peak_run_once(PeakKind k, int64_t iters) {
     case PeakKind::Fma32: instr = peak_loop_fma(iters); break;
     case PeakKind::Vnni8: instr = peak_loop_vnni(iters); break;
     case PeakKind::Bf16: instr = peak_loop_bf16(iters); break;
+    case PeakKind::AmxBf16: instr = peak_loop_amx_bf16(iters); break;
   }
   return double(instr) * peak_ops_per_instr(k);
 }

@@ -35,6 +35,12 @@ function(ffvo_test_per_isa area)
     add_test(NAME ${area}_isa_${isa} COMMAND test_${area})
     set_tests_properties(${area}_isa_${isa} PROPERTIES ENVIRONMENT "FFVO_MAX_ISA=${isa}")
   endforeach()
+  # The top x86 level once more without AMX, so that the vdpbf16ps / VNNI kernels it replaces
+  # on AMX CPUs stay tested there too.
+  if(NOT FFVO_ARCH_ARM64)
+    add_test(NAME ${area}_isa_bf16_noamx COMMAND test_${area})
+    set_tests_properties(${area}_isa_bf16_noamx PROPERTIES ENVIRONMENT "FFVO_MAX_ISA=bf16;FFVO_AMX=0")
+  endif()
 endfunction()
 
 ffvo_add_test_area(runtime ffvo_runtime)

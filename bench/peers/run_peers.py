@@ -29,7 +29,7 @@ sys.path.insert(0, HERE)
 
 from peer_common import load_f32, output_errors  # noqa: E402
 
-RUNTIMES = ["ffvo_int8", "ffvo_int8_amx", "ffvo_f32", "ort_int8", "ort_f32", "ov_int8", "ov_f32", "torch_f32"]
+RUNTIMES = ["ffvo_int8", "ffvo_int8_noamx", "ffvo_f32", "ort_int8", "ort_f32", "ov_int8", "ov_f32", "torch_f32"]
 
 
 def sh(cmd, **kw):

@@ -3,8 +3,9 @@
 warm-up runs, timed runs, dump the last outputs in the canonical form, print one JSON line.
 
   worker.py --runtime ort_f32 --work DIR --threads 2 --warmup 1 --iters 3 --dump OUT.safetensors
-  runtimes: torch_f32 ort_f32 ort_int8 ov_f32 ov_int8 ffvo_f32 ffvo_int8 ffvo_int8_amx
-  (ffvo_* need --ffvo BIN; ffvo_int8_amx = the int8 blob with FFVO_AMX=1)
+  runtimes: torch_f32 ort_f32 ort_int8 ov_f32 ov_int8 ffvo_f32 ffvo_int8 ffvo_int8_noamx
+  (ffvo_* need --ffvo BIN; ffvo_int8 = the product default, AMX where the CPU has it;
+  ffvo_int8_noamx = the same blob with FFVO_AMX=0: VNNI GEMM, vdpbf16ps or f32 attention)
 """
 import argparse
 import json
@@ -74,9 +75,12 @@ def make_ov(path, threads, int8):
 
 
 def run_ffvo(a, variant):
-    """variant: f32, int8, or int8_amx (the int8 blob with the opt-in AMX GEMM, FFVO_AMX=1)."""
+    """variant: f32, int8 (the defaults), or int8_noamx (the int8 blob with FFVO_AMX=0)."""
     precision = variant.split("_")[0]
-    env = dict(os.environ, FFVO_AMX="1" if variant.endswith("_amx") else "0")
+    env = dict(os.environ)
+    env.pop("FFVO_AMX", None)
+    if variant.endswith("_noamx"):
+        env["FFVO_AMX"] = "0"
     blob = os.path.join(a.work, f"ffvo_{precision}.ffvo")
     cmd = [a.ffvo, "bench", blob, "--input", os.path.join(a.work, "frames.safetensors"),
            "--threads", str(a.threads), "--warmup", str(a.warmup), "--iters", str(a.iters),

@@ -5,7 +5,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <exception>
+#include <mutex>
 
 #include "ffvo/runtime/error.h"
 #include "ffvo/runtime/resize.h"
@@ -46,15 +49,18 @@ Model::Model(const std::string& blob_path, const ModelOptions& opts) {
   arena_ = std::make_unique<Arena>();
   ctx_.arena = arena_.get();
   weights_ = std::make_unique<ModelWeights>(blob_path, ctx_.pool);
+  const char* fp = std::getenv("FFVO_FRAME_PARALLEL");
+  frame_parallel_ = opts.frame_parallel && !(fp && *fp == '0');
   if (opts.attention == "f32") {
     ctx_.attn = AttnPrecision::F32;
   } else if (opts.attention == "bf16") {
     ctx_.attn = AttnPrecision::BF16;
   } else if (opts.attention == "auto") {
-    // bf16 attention only where bf16 arithmetic is fast: on Intel cores vdpbf16ps makes the
-    // flash kernel 0.7x the f32 one (docs/perf_attention.md), and below the Bf16 level "bf16"
-    // means f32 with extra rounding. K/V are packed one head at a time: 25 MiB in f32 at T = 120.
-    ctx_.attn = weights_->precision() != "f32" && bf16_arithmetic_fast() ? AttnPrecision::BF16 : AttnPrecision::F32;
+    // bf16 attention only where it is the fast kernel (AMX tiles, or vdpbf16ps on CPUs where it
+    // is fast): on Intel cores without AMX vdpbf16ps makes the flash kernel 0.7x the f32 one
+    // (docs/perf_attention.md), and below the Bf16 level "bf16" means f32 with extra rounding.
+    ctx_.attn = weights_->precision() != "f32" && attention_bf16_fast() ? AttnPrecision::BF16
+                                                                        : AttnPrecision::F32;
   } else {
     throw Error("model: unknown attention precision '" + opts.attention + "' (auto|f32|bf16)");
   }
@@ -104,17 +110,54 @@ const RopeTable& Model::rope2d_for(int h, int w, int n_before, int n_after, int 
   return rope_cache_.emplace(key, std::move(t)).first->second;
 }
 
-void Model::encode_frame(const float* img, const Geometry& g, float* dec_row,
-                         const RunOptions& ro) {
+void Model::for_each_frame(int t, const RunOptions& ro,
+                           const std::function<void(ExecContext&, int)>& fn) {
+  const int nt = ctx_.pool ? ctx_.pool->n_threads() : 1;
+  const bool parallel = frame_parallel_ && nt > 1 && t >= nt && !ro.hook && !ctx_.observer;
+  int f0 = 0;
+  if (parallel) {
+    // Whole rounds of nt frames run one per thread; the frames left over run op-parallel.
+    const int n_par = t / nt * nt;
+    while (int(frame_arenas_.size()) < nt) frame_arenas_.push_back(std::make_unique<Arena>());
+    std::exception_ptr error;
+    std::mutex error_mutex;
+    parallel_for(ctx_.pool, n_par, [&](int64_t f, int thread) {
+      try {
+        ExecContext c = ctx_;
+        c.pool = nullptr;
+        c.arena = frame_arenas_[size_t(thread)].get();
+        Arena::Mark mark = c.arena->mark();
+        fn(c, int(f));
+        c.arena->reset(mark);
+      } catch (...) {  // a pool worker must not throw: the first error is rethrown below
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+      }
+    });
+    if (error) std::rethrow_exception(error);
+    f0 = n_par;
+  }
+  for (int f = f0; f < t; ++f) fn(ctx_, f);
+}
+
+void Model::frame_block(const BlockWeights& w, const BlockShape& shape, float* x, int64_t ldx,
+                        int t, int64_t rows, const RunOptions& ro) {
+  for_each_frame(t, ro, [&](ExecContext& ctx, int f) {
+    transformer_block(ctx, w, shape, x + int64_t(f) * rows * ldx, ldx, 1, rows, false);
+  });
+}
+
+void Model::encode_frame(ExecContext& ctx, const float* img, const Geometry& g,
+                         const std::vector<float>& pos, float* dec_row, const RunOptions& ro) {
   const Pi3Config& c = config().pi3;
   const Pi3Weights& pw = weights_->pi3();
   const int64_t d = c.enc_dim, ld_dec = 2 * c.dec_dim, kdim = c.patch_dim();
   const int p = c.patch_size, nreg = c.enc_registers;
   const int64_t plane = int64_t(g.height) * g.width;
-  Arena::Mark mark = arena_->mark();
+  Arena::Mark mark = ctx.arena->mark();
 
   // Patch vectors ordered (channel, ky, kx), ImageNet-normalised with a true division.
-  float* patches = arena_->alloc_n<float>(size_t(g.p * kdim));
+  float* patches = ctx.arena->alloc_n<float>(size_t(g.p * kdim));
   for (int r = 0; r < g.h; ++r)
     for (int col = 0; col < g.w; ++col) {
       float* dst = patches + (int64_t(r) * g.w + col) * kdim;
@@ -125,12 +168,11 @@ void Model::encode_frame(const float* img, const Geometry& g, float* dec_row,
             *dst++ = (src[kx] - pw.image_mean[ch]) / pw.image_std[ch];
         }
     }
-  float* tok = arena_->alloc_n<float>(size_t(g.s_enc * d));
+  float* tok = ctx.arena->alloc_n<float>(size_t(g.s_enc * d));
   float* ptok = tok + (1 + nreg) * d;
-  linear_rows(ctx_, patches, kdim, g.p, pw.patch_embed, ptok, d);
+  linear_rows(ctx, patches, kdim, g.p, pw.patch_embed, ptok, d);
   emit(ro, "enc.patch_embed", -2, ptok, g.p, d, d);
-  const std::vector<float>& pos = pos_embed_for(g.h, g.w);
-  add_scaled_rows(ptok, d, pos.data(), d, g.p, d, nullptr, ctx_.pool);
+  add_scaled_rows(ptok, d, pos.data(), d, g.p, d, nullptr, ctx.pool);
   add(pw.cls_token, pw.pos_embed, tok, d);  // CLS + pos_embed[0]
   if (nreg > 0) std::memcpy(tok + d, pw.enc_registers, sizeof(float) * size_t(nreg * d));
   emit(ro, "enc.tokens", -2, tok, g.s_enc, d, d);
@@ -139,23 +181,23 @@ void Model::encode_frame(const float* img, const Geometry& g, float* dec_row,
   shape.heads = c.enc_heads;
   shape.ln_eps = c.ln_eps;
   for (int i = 0; i < c.enc_depth; ++i) {
-    transformer_block(ctx_, pw.encoder[size_t(i)], shape, tok, d, 1, g.s_enc, false);
+    transformer_block(ctx, pw.encoder[size_t(i)], shape, tok, d, 1, g.s_enc, false);
     emit(ro, "enc.block." + std::to_string(i), -2, tok, g.s_enc, d, d);
   }
   if (ro.hook) {
-    float* normed = arena_->alloc_n<float>(size_t(g.s_enc * d));
+    float* normed = ctx.arena->alloc_n<float>(size_t(g.s_enc * d));
     layer_norm_rows(tok, d, normed, d, g.s_enc, d, pw.encoder_norm.w, pw.encoder_norm.b,
-                    c.ln_eps, ctx_.pool);
+                    c.ln_eps, ctx.pool);
     emit(ro, "enc.norm", -2, normed, g.s_enc, d, d);
   }
   // Only the patch tokens go on, normed, behind the decoder's register tokens.
   const int nreg_dec = c.dec_registers;
   layer_norm_rows(ptok, d, dec_row + nreg_dec * ld_dec, ld_dec, g.p, d, pw.encoder_norm.w,
-                  pw.encoder_norm.b, c.ln_eps, ctx_.pool);
+                  pw.encoder_norm.b, c.ln_eps, ctx.pool);
   for (int r = 0; r < nreg_dec; ++r)
     std::memcpy(dec_row + r * ld_dec, pw.dec_registers + int64_t(r) * c.dec_dim,
                 sizeof(float) * size_t(c.dec_dim));
-  arena_->reset(mark);
+  ctx.arena->reset(mark);
 }
 
 void Model::run_decoder(float* feat, const Geometry& g, const RunOptions& ro) {
@@ -170,7 +212,11 @@ void Model::run_decoder(float* feat, const Geometry& g, const RunOptions& ro) {
   shape.qk_eps = c.qk_norm_eps;
   shape.rope = &rope2d_for(g.h, g.w, c.dec_registers, 0, int(d / c.dec_heads));
   for (int i = 0; i < c.dec_depth; ++i) {
-    transformer_block(ctx_, pw.decoder[size_t(i)], shape, x, ld, g.t, g.s, i % 2 == 1);
+    if (i % 2 == 1) {
+      transformer_block(ctx_, pw.decoder[size_t(i)], shape, x, ld, g.t, g.s, true);
+    } else {
+      frame_block(pw.decoder[size_t(i)], shape, x, ld, g.t, g.s, ro);
+    }
     emit(ro, "dec.block." + std::to_string(i), -1, x, g.t * g.s, d, ld);
     if (i == c.dec_depth - 2) {  // kept for the 2-block concat: left half
       const int64_t rows = int64_t(g.t) * g.s;
@@ -208,55 +254,62 @@ void head_decoder_forward(ExecContext& ctx, const HeadDecoderWeights& hw, const 
 void Model::run_heads(const float* feat, const Geometry& g, ChunkOutput* out,
                       const RunOptions& ro) {
   const Pi3Config& c = config().pi3;
+  // Looked up (and cached) here, not in the frames, which may run in parallel.
+  const RopeTable& rope = rope2d_for(g.h, g.w, c.dec_registers, 0, int(c.head_dim / c.head_heads));
+  const int64_t ld = 2 * c.dec_dim;
+  for_each_frame(g.t, ro, [&](ExecContext& ctx, int t) {
+    head_frame(ctx, rope, feat + int64_t(t) * g.s * ld, t, g, out, ro);
+  });
+}
+
+void Model::head_frame(ExecContext& ctx, const RopeTable& rope, const float* fr, int t,
+                       const Geometry& g, ChunkOutput* out, const RunOptions& ro) {
+  const Pi3Config& c = config().pi3;
   const Pi3Weights& pw = weights_->pi3();
   const int64_t ld = 2 * c.dec_dim, hd = c.head_dim, pix = int64_t(g.height) * g.width;
   const int p = c.patch_size;
-  const RopeTable& rope = rope2d_for(g.h, g.w, c.dec_registers, 0, int(hd / c.head_heads));
-  for (int t = 0; t < g.t; ++t) {
-    const float* fr = feat + int64_t(t) * g.s * ld;
-    Arena::Mark mark = arena_->mark();
-    float* y = arena_->alloc_n<float>(size_t(g.p * std::max<int64_t>(hd, c.cam_dim)));
-    float* raw = arena_->alloc_n<float>(size_t(g.p * 3 * p * p));
-    float* shuffled = arena_->alloc_n<float>(size_t(pix * 3));
+  Arena::Mark mark = ctx.arena->mark();
+  float* y = ctx.arena->alloc_n<float>(size_t(g.p * std::max<int64_t>(hd, c.cam_dim)));
+  float* raw = ctx.arena->alloc_n<float>(size_t(g.p * 3 * p * p));
+  float* shuffled = ctx.arena->alloc_n<float>(size_t(pix * 3));
 
-    head_decoder_forward(ctx_, pw.point_decoder, c, rope, fr, ld, g.s, y);
-    emit(ro, "point_decoder.out", t, y, g.p, hd, hd);
-    linear_rows(ctx_, y, hd, g.p, pw.point_head, raw, 3 * p * p);
-    pixel_shuffle(raw, g.h, g.w, p, 3, shuffled);
-    float* local = out->local_points.data() + t * pix * 3;
-    for (int64_t i = 0; i < pix; ++i) {
-      float z = std::exp(shuffled[3 * i + 2]);
-      local[3 * i] = shuffled[3 * i] * z;
-      local[3 * i + 1] = shuffled[3 * i + 1] * z;
-      local[3 * i + 2] = z;
-    }
-    emit(ro, "local_points", t, local, pix, 3, 3);
-
-    head_decoder_forward(ctx_, pw.conf_decoder, c, rope, fr, ld, g.s, y);
-    emit(ro, "conf_decoder.out", t, y, g.p, hd, hd);
-    linear_rows(ctx_, y, hd, g.p, pw.conf_head, raw, p * p);
-    pixel_shuffle(raw, g.h, g.w, p, 1, out->conf.data() + t * pix);
-    emit(ro, "conf", t, out->conf.data() + t * pix, pix, 1, 1);
-
-    if (pw.has_camera) {
-      head_decoder_forward(ctx_, pw.camera_decoder, c, rope, fr, ld, g.s, y);
-      emit(ro, "camera_decoder.out", t, y, g.p, c.cam_dim, c.cam_dim);
-      float tr[3], r9[9];
-      camera_head_forward(ctx_, pw.camera_head, y, g.p, tr, r9);
-      emit(ro, "camera_head.t", t, tr, 1, 3, 3);
-      emit(ro, "camera_head.rot9", t, r9, 1, 9, 9);
-      out->pi3_poses[size_t(t)] = make_pose(rot9_to_so3(r9), tr);
-      emit(ro, "camera_poses", t, out->pi3_poses[size_t(t)].data(), 4, 4, 4);
-    }
-    // Pooled decoder features (loop-detection descriptor): mean over the patch tokens.
-    float* pooled = out->pooled_features.data() + t * ld;
-    for (int64_t j = 0; j < ld; ++j) {
-      double acc = 0;
-      for (int64_t r = c.dec_registers; r < g.s; ++r) acc += fr[r * ld + j];
-      pooled[j] = float(acc / double(g.p));
-    }
-    arena_->reset(mark);
+  head_decoder_forward(ctx, pw.point_decoder, c, rope, fr, ld, g.s, y);
+  emit(ro, "point_decoder.out", t, y, g.p, hd, hd);
+  linear_rows(ctx, y, hd, g.p, pw.point_head, raw, 3 * p * p);
+  pixel_shuffle(raw, g.h, g.w, p, 3, shuffled);
+  float* local = out->local_points.data() + t * pix * 3;
+  for (int64_t i = 0; i < pix; ++i) {
+    float z = std::exp(shuffled[3 * i + 2]);
+    local[3 * i] = shuffled[3 * i] * z;
+    local[3 * i + 1] = shuffled[3 * i + 1] * z;
+    local[3 * i + 2] = z;
   }
+  emit(ro, "local_points", t, local, pix, 3, 3);
+
+  head_decoder_forward(ctx, pw.conf_decoder, c, rope, fr, ld, g.s, y);
+  emit(ro, "conf_decoder.out", t, y, g.p, hd, hd);
+  linear_rows(ctx, y, hd, g.p, pw.conf_head, raw, p * p);
+  pixel_shuffle(raw, g.h, g.w, p, 1, out->conf.data() + t * pix);
+  emit(ro, "conf", t, out->conf.data() + t * pix, pix, 1, 1);
+
+  if (pw.has_camera) {
+    head_decoder_forward(ctx, pw.camera_decoder, c, rope, fr, ld, g.s, y);
+    emit(ro, "camera_decoder.out", t, y, g.p, c.cam_dim, c.cam_dim);
+    float tr[3], r9[9];
+    camera_head_forward(ctx, pw.camera_head, y, g.p, tr, r9);
+    emit(ro, "camera_head.t", t, tr, 1, 3, 3);
+    emit(ro, "camera_head.rot9", t, r9, 1, 9, 9);
+    out->pi3_poses[size_t(t)] = make_pose(rot9_to_so3(r9), tr);
+    emit(ro, "camera_poses", t, out->pi3_poses[size_t(t)].data(), 4, 4, 4);
+  }
+  // Pooled decoder features (loop-detection descriptor): mean over the patch tokens.
+  float* pooled = out->pooled_features.data() + t * ld;
+  for (int64_t j = 0; j < ld; ++j) {
+    double acc = 0;
+    for (int64_t r = c.dec_registers; r < g.s; ++r) acc += fr[r * ld + j];
+    pooled[j] = float(acc / double(g.p));
+  }
+  ctx.arena->reset(mark);
 }
 
 // An upper bound of the scratch one run() holds at once (the arena rounds every allocation to
@@ -327,7 +380,9 @@ ChunkOutput Model::run(const float* frames, int t, int height, int width, const 
   const int64_t ld = 2 * c.dec_dim;
   float* feat = arena_->alloc_n<float>(size_t(t * g.s * ld));
   const int64_t img_size = 3 * pix;
-  for (int f = 0; f < t; ++f) {
+  // Looked up (and cached) here, not in the frames, which may run in parallel.
+  const std::vector<float>& pos = pos_embed_for(g.h, g.w);
+  for_each_frame(t, ro, [&](ExecContext& ctx, int f) {
     StageHook frame_hook;
     RunOptions fro = ro;
     if (ro.hook) {  // per-frame encoder stages carry the frame index
@@ -336,8 +391,8 @@ ChunkOutput Model::run(const float* frames, int t, int height, int width, const 
       fro.hook = &frame_hook;
     }
     // The residual stream of the decoder lives in the right half of the features.
-    encode_frame(frames + f * img_size, g, feat + f * g.s * ld + c.dec_dim, fro);
-  }
+    encode_frame(ctx, frames + f * img_size, g, pos, feat + f * g.s * ld + c.dec_dim, fro);
+  });
   const double t1 = now_s();
   run_decoder(feat, g, ro);
   const double t2 = now_s();

@@ -128,8 +128,9 @@ std::vector<Pose> Model::pose_decoder(const float* feat, int64_t ld_feat, const 
   const int nreg = c.dec_registers;
   Arena::Mark mark = arena_->mark();
   float* z = arena_->alloc_n<float>(size_t(t * l * d));  // per frame [X_t (S rows); C_t (M rows)]
-  for (int64_t f = 0; f < t; ++f)
-    linear_rows(ctx_, feat + f * g.s * ld_feat, ld_feat, g.s, pw.projects, z + f * l * d, d);
+  for_each_frame(int(t), ro, [&](ExecContext& ctx, int f) {
+    linear_rows(ctx, feat + f * g.s * ld_feat, ld_feat, g.s, pw.projects, z + f * l * d, d);
+  });
   emit_frames(ro, "pd.projects", z, int(t), l, 0, g.s, d);
 
   // Camera tokens: region means of the patch tokens (registers excluded) + slot embedding.
@@ -158,7 +159,7 @@ std::vector<Pose> Model::pose_decoder(const float* feat, int64_t ld_feat, const 
   shape.qk_eps = pd.qk_norm_eps;
   shape.rope = &rope2d_for(g.h, g.w, nreg, int(m), int(d / pd.heads));
   for (int s = 0; s < pd.stages(); ++s) {
-    transformer_block(ctx_, pw.stage_frame[size_t(s)], shape, z, d, t, l, false);
+    frame_block(pw.stage_frame[size_t(s)], shape, z, d, int(t), l, ro);
     std::string sp = "pd.stages." + std::to_string(s) + ".";
     emit_frames(ro, sp + "frame_x", z, int(t), l, 0, g.s, d);
     emit_frames(ro, sp + "frame_c", z, int(t), l, g.s, m, d);
@@ -166,7 +167,7 @@ std::vector<Pose> Model::pose_decoder(const float* feat, int64_t ld_feat, const 
     emit_frames(ro, sp + "temporal_c", z, int(t), l, g.s, m, d);
   }
   for (int j = 0; j < pd.frame_blocks; ++j) {
-    transformer_block(ctx_, pw.frame_blocks[size_t(j)], shape, z, d, t, l, false);
+    frame_block(pw.frame_blocks[size_t(j)], shape, z, d, int(t), l, ro);
     std::string bp = "pd.frame_blocks." + std::to_string(j) + ".";
     emit_frames(ro, bp + "x", z, int(t), l, 0, g.s, d);
     emit_frames(ro, bp + "c", z, int(t), l, g.s, m, d);

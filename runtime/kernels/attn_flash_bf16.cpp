@@ -11,19 +11,13 @@
 #include "attn_flash_driver.h"
 #include "attn_kernels.h"
 #include "attn_ops_avx512.h"
+#include "bf16_pack_avx512.h"
 
 namespace ffvo {
 namespace kern {
 namespace {
 
 inline __m512bh as_bh(__m512i x) { return (__m512bh)x; }
-
-// 16 bf16 pairs (a[i], b[i]) from two f32 vectors, a in the low half of each 32-bit word.
-inline __m512i pair_bf16(__m512 a, __m512 b) {
-  const __m512i idx = _mm512_set_epi16(31, 15, 30, 14, 29, 13, 28, 12, 27, 11, 26, 10, 25, 9, 24, 8,
-                                       23, 7, 22, 6, 21, 5, 20, 4, 19, 3, 18, 2, 17, 1, 16, 0);
-  return _mm512_permutexvar_epi16(idx, (__m512i)_mm512_cvtne2ps_pbh(b, a));
-}
 
 inline __m512i bcast32(const uint32_t* p) {
   return _mm512_set1_epi32(int(*p));

@@ -152,65 +152,75 @@ void flash_tile(const AttentionArgs& a, bool emulate_bf16, int64_t b, int h, int
   }
 }
 
-// Runs all (batch x head x query tile) tasks of one call with policy P: heads are taken in
-// groups (enough query tiles per group to keep every thread busy); a group's K and V are
-// packed in parallel, then its tiles run in parallel. The grouping depends only on the shape,
-// and every tile is computed the same way whichever thread takes it.
-template <class P>
-void flash_run(const AttentionArgs& a, bool emulate_bf16, ThreadPool* pool) {
-  using Word = typename P::KvWord;
-  constexpr int QTmax = P::kMaxQV * P::W;
-  constexpr int64_t kPackRows = 256;  // rows per packing task (even)
-  const int hd = a.head_dim;
-  const int64_t tiles = (a.n_q + QTmax - 1) / QTmax;
+// Runs all (batch x head x query tile) tasks of one call: heads are taken in groups (enough
+// query tiles per group to keep every thread busy); a group's K and V are packed in parallel,
+// then its tiles run in parallel. The grouping depends only on the shape, and every tile is
+// computed the same way whichever thread takes it.
+//   pack(b, h, j0, j1, k_dst, v_dst): pack key rows [j0, j1) of [0, pack_rows) into the head's
+//       kw words of K and vw words of V (j0 a multiple of kPackRows; pack_rows may exceed
+//       n_kv where a layout pads the keys);
+//   tile(b, h, i0, nq, k_src, v_src, thread): one query tile of at most qt_max rows.
+template <class Word, class PackFn, class TileFn>
+void flash_schedule(const AttentionArgs& a, int64_t qt_max, int64_t pack_rows, size_t kw,
+                    size_t vw, ThreadPool* pool, PackFn pack, TileFn tile) {
+  constexpr int64_t kPackRows = 256;  // rows per packing task (even, a multiple of 32)
+  const int64_t tiles = (a.n_q + qt_max - 1) / qt_max;
   const int64_t n_bh = a.batch * a.heads;
-  const size_t kw = P::k_words(a.n_kv, hd), vw = P::v_words(a.n_kv, hd);
   // At least 32 tiles per group, and packed copies of at most ~256 MiB.
   const size_t bh_bytes = (kw + vw) * sizeof(Word);
   int64_t group = std::max<int64_t>(1, (32 + tiles - 1) / tiles);
   group = std::min<int64_t>(group, std::max<int64_t>(1, int64_t((size_t(256) << 20) / std::max<size_t>(bh_bytes, 1))));
   group = std::min(group, n_bh);
-  const int n_threads = pool ? std::max(1, pool->n_threads()) : 1;
-  std::vector<FlashScratch> scratch(static_cast<size_t>(n_threads));
   AlignedBuf packed;
   Word* pk = packed.get<Word>(size_t(group) * (kw + vw));
-  const int64_t pack_chunks = (a.n_kv + kPackRows - 1) / kPackRows;
+  const int64_t pack_chunks = (pack_rows + kPackRows - 1) / kPackRows;
 
   for (int64_t g0 = 0; g0 < n_bh; g0 += group) {
     const int64_t gn = std::min(group, n_bh - g0);
     parallel_for(pool, gn * pack_chunks, [&](int64_t t, int) {
       const int64_t bh = g0 + t / pack_chunks, c = t % pack_chunks;
-      const int64_t b = bh / a.heads;
-      const int h = int(bh % a.heads);
-      const int64_t j0 = c * kPackRows, j1 = std::min(a.n_kv, j0 + kPackRows);
+      const int64_t j0 = c * kPackRows, j1 = std::min(pack_rows, j0 + kPackRows);
       Word* kp = pk + size_t(bh - g0) * (kw + vw);
-      P::pack_k(a.k + b * a.batch_k + int64_t(h) * hd, a.ld_k, j0, j1, hd, emulate_bf16, kp);
-      P::pack_v(a.v + b * a.batch_v + int64_t(h) * hd, a.ld_v, j0, j1, a.n_kv, hd, emulate_bf16,
-                kp + kw);
+      pack(bh / a.heads, int(bh % a.heads), j0, j1, kp, kp + kw);
     });
     parallel_for(pool, gn * tiles, [&](int64_t t, int thread) {
-      const int64_t bh = g0 + t / tiles, tile = t % tiles;
-      const int h = int(bh % a.heads);
-      const int64_t b = bh / a.heads;
-      const int64_t i0 = tile * QTmax, nq = std::min<int64_t>(QTmax, a.n_q - i0);
-      const int qv = int((nq + P::W - 1) / P::W);
+      const int64_t bh = g0 + t / tiles, i0 = (t % tiles) * qt_max;
       const Word* kp = pk + size_t(bh - g0) * (kw + vw);
-      const Word* vp = kp + kw;
-      FlashScratch& sc = scratch[size_t(thread)];
-      switch (qv) {
-        case 1: flash_tile<P, 1>(a, emulate_bf16, b, h, i0, nq, kp, vp, sc); break;
-        case 2:
-          if constexpr (P::kMaxQV >= 2) flash_tile<P, 2>(a, emulate_bf16, b, h, i0, nq, kp, vp, sc);
-          break;
-        case 3:
-          if constexpr (P::kMaxQV >= 3) flash_tile<P, 3>(a, emulate_bf16, b, h, i0, nq, kp, vp, sc);
-          break;
-        default:
-          if constexpr (P::kMaxQV >= 4) flash_tile<P, 4>(a, emulate_bf16, b, h, i0, nq, kp, vp, sc);
-          break;
-      }
+      tile(bh / a.heads, int(bh % a.heads), i0, std::min<int64_t>(qt_max, a.n_q - i0), kp,
+           kp + kw, thread);
     });
   }
+}
+
+// flash_tile over the policy P's tiles of up to kMaxQV vectors of queries.
+template <class P>
+void flash_run(const AttentionArgs& a, bool emulate_bf16, ThreadPool* pool) {
+  using Word = typename P::KvWord;
+  const int hd = a.head_dim;
+  const int n_threads = pool ? std::max(1, pool->n_threads()) : 1;
+  std::vector<FlashScratch> scratch(static_cast<size_t>(n_threads));
+  auto pack = [&](int64_t b, int h, int64_t j0, int64_t j1, Word* kp, Word* vp) {
+    P::pack_k(a.k + b * a.batch_k + int64_t(h) * hd, a.ld_k, j0, j1, hd, emulate_bf16, kp);
+    P::pack_v(a.v + b * a.batch_v + int64_t(h) * hd, a.ld_v, j0, j1, a.n_kv, hd, emulate_bf16, vp);
+  };
+  auto tile = [&](int64_t b, int h, int64_t i0, int64_t nq, const Word* kp, const Word* vp,
+                  int thread) {
+    FlashScratch& sc = scratch[size_t(thread)];
+    switch (int((nq + P::W - 1) / P::W)) {
+      case 1: flash_tile<P, 1>(a, emulate_bf16, b, h, i0, nq, kp, vp, sc); break;
+      case 2:
+        if constexpr (P::kMaxQV >= 2) flash_tile<P, 2>(a, emulate_bf16, b, h, i0, nq, kp, vp, sc);
+        break;
+      case 3:
+        if constexpr (P::kMaxQV >= 3) flash_tile<P, 3>(a, emulate_bf16, b, h, i0, nq, kp, vp, sc);
+        break;
+      default:
+        if constexpr (P::kMaxQV >= 4) flash_tile<P, 4>(a, emulate_bf16, b, h, i0, nq, kp, vp, sc);
+        break;
+    }
+  };
+  flash_schedule<Word>(a, P::kMaxQV * P::W, a.n_kv, P::k_words(a.n_kv, hd), P::v_words(a.n_kv, hd),
+                       pool, pack, tile);
 }
 
 // The f32 microkernels, generic over the vector operations of P (used by the generic, avx2 and

@@ -14,6 +14,9 @@ void attn_flash_avx2(const AttentionArgs& a, bool emulate_bf16, ThreadPool* pool
 void attn_flash_avx512(const AttentionArgs& a, bool emulate_bf16, ThreadPool* pool);
 // BF16 precision on vdpbf16ps (Bf16 level).
 void attn_flash_bf16(const AttentionArgs& a, ThreadPool* pool);
+// BF16 precision on AMX tiles (TDPBF16PS); only where attn_flash_amx_available().
+bool attn_flash_amx_available();
+void attn_flash_amx_bf16(const AttentionArgs& a, ThreadPool* pool);
 #endif
 
 }  // namespace kern

@@ -14,11 +14,9 @@
 #endif
 #include <immintrin.h>
 
-#include <sys/syscall.h>
-#include <unistd.h>
-
 #include <cstring>
 
+#include "amx_tiles.h"
 #include "gemm_asm_avx512.h"
 #include "gemm_epilogue_avx512.h"
 
@@ -29,31 +27,9 @@ namespace {
 constexpr int64_t kAmxRows = 32;
 constexpr int64_t kGroupsPerStep = 16;  // 64 k per TDPBUSD
 
-// Linux keeps AMX tile data disabled until the process asks (ARCH_REQ_XCOMP_PERM).
 bool amx_permitted() {
-  static const bool ok = [] {
-    const CpuFeatures& f = cpu_features();
-    if (!(f.amx_tile && f.amx_int8 && f.os_avx512)) return false;
-    constexpr long kArchReqXcompPerm = 0x1023, kXfeatureXtiledata = 18;
-    return syscall(SYS_arch_prctl, kArchReqXcompPerm, kXfeatureXtiledata) == 0;
-  }();
-  return ok;
-}
-
-struct alignas(64) TileConfig {
-  uint8_t palette = 1, start_row = 0;
-  uint8_t reserved[14] = {};
-  uint16_t colsb[16] = {};
-  uint8_t rows[16] = {};
-};
-
-void configure_tiles() {
-  TileConfig cfg;
-  for (int t = 0; t < 8; ++t) {
-    cfg.colsb[t] = 64;
-    cfg.rows[t] = 16;
-  }
-  __asm__ volatile("ldtilecfg %0" : : "m"(cfg));
+  const CpuFeatures& f = cpu_features();
+  return f.amx_int8 && amx_tiles_permitted();
 }
 
 // acc[32][64] (int32, row stride 256 bytes) = A rows × the panel's first `steps`·16 groups.
@@ -103,7 +79,7 @@ void panel(const GemmArgs& g, int64_t p, int64_t m0, int64_t m1) {
   alignas(64) int32_t acc[(kAmxRows + 6) * 64];  // + 6: the VNNI tail's last tile writes 6 rows
   int64_t m = m0;
   if (steps > 0 && m1 - m0 >= kAmxRows) {
-    configure_tiles();
+    amx::configure_tiles();
     for (; m + kAmxRows <= m1; m += kAmxRows) {
       amx_block(a + m * g.lda, g.lda, w, steps, acc);
       for (int64_t r = 0; r < kAmxRows; r += 6) {
@@ -117,7 +93,7 @@ void panel(const GemmArgs& g, int64_t p, int64_t m0, int64_t m1) {
         finish_s8_tile_avx512(g, pan, m + r, mr, n0, cols, acc + r * 64);
       }
     }
-    __asm__ volatile("tilerelease" ::);
+    amx::release_tiles();
   }
   if (m < m1) {  // fewer than 32 rows left (or K < 64): the VNNI kernel
     GemmKernel vnni;

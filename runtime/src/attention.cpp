@@ -12,6 +12,7 @@
 #include "kernels_neon.h"
 #include "ffvo/runtime/cpu.h"
 #include "ffvo/runtime/error.h"
+#include "ffvo/runtime/gemm.h"
 #include "ffvo/runtime/half.h"
 #include "ffvo/runtime/thread_pool.h"
 
@@ -81,13 +82,27 @@ bool reference_requested() {
   throw Error(std::string("FFVO_ATTN: unknown value '") + e + "' (flash or reference)");
 }
 
+#if defined(__x86_64__) || defined(_M_X64)
+bool amx_attention(Isa isa) {
+  return isa >= Isa::Bf16 && amx_allowed() && kern::attn_flash_amx_available();
+}
+#endif
+
 }  // namespace
+
+bool attention_bf16_fast() {
+#if defined(__x86_64__) || defined(_M_X64)
+  if (amx_attention(active_isa())) return true;
+#endif
+  return bf16_arithmetic_fast();
+}
 
 const char* attention_kernel_name(AttnPrecision precision) {
   if (reference_requested()) return "reference";
   const Isa isa = active_isa();
   const bool bf16 = precision == AttnPrecision::BF16;
 #if defined(__x86_64__) || defined(_M_X64)
+  if (bf16 && amx_attention(isa)) return "flash_bf16_amx";
   if (bf16 && isa >= Isa::Bf16) return "flash_bf16_vdpbf16ps";
   if (isa >= Isa::Avx512) return bf16 ? "flash_f32_avx512_bf16rounded" : "flash_f32_avx512";
   if (isa >= Isa::Avx2) return bf16 ? "flash_f32_avx2_bf16rounded" : "flash_f32_avx2";
@@ -109,6 +124,7 @@ void attention(const AttentionArgs& a, ThreadPool* pool) {
   const bool bf16 = a.precision == AttnPrecision::BF16;
 #if defined(__x86_64__) || defined(_M_X64)
   const Isa isa = active_isa();
+  if (bf16 && amx_attention(isa)) return kern::attn_flash_amx_bf16(a, pool);
   if (bf16 && isa >= Isa::Bf16) return kern::attn_flash_bf16(a, pool);
   if (isa >= Isa::Avx512) return kern::attn_flash_avx512(a, bf16, pool);
   if (isa >= Isa::Avx2) return kern::attn_flash_avx2(a, bf16, pool);

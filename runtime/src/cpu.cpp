@@ -11,6 +11,8 @@
 
 #if defined(__x86_64__) || defined(_M_X64)
 #include <cpuid.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 #define FFVO_X86 1
 #endif
 #if defined(__aarch64__)
@@ -137,6 +139,37 @@ const CpuFeatures& cpu_features() {
   static const CpuFeatures f = detect();
   return f;
 }
+
+bool amx_tiles_permitted() {
+#if FFVO_X86
+  // Linux keeps AMX tile data disabled until the process asks for it.
+  static const bool ok = [] {
+    const CpuFeatures& f = cpu_features();
+    if (!(f.amx_tile && f.os_avx512)) return false;
+    constexpr long kArchReqXcompPerm = 0x1023, kXfeatureXtiledata = 18;
+    return syscall(SYS_arch_prctl, kArchReqXcompPerm, kXfeatureXtiledata) == 0;
+  }();
+  return ok;
+#else
+  return false;
+#endif
+}
+
+namespace {
+std::atomic<int> g_amx{-1};  // -1: not read from FFVO_AMX yet
+}  // namespace
+
+bool amx_allowed() {
+  int v = g_amx.load(std::memory_order_relaxed);
+  if (v < 0) {
+    const char* s = std::getenv("FFVO_AMX");
+    v = !(s && *s == '0');
+    g_amx.store(v, std::memory_order_relaxed);
+  }
+  return v != 0;
+}
+
+void set_amx_allowed(bool on) { g_amx.store(on ? 1 : 0, std::memory_order_relaxed); }
 
 Isa detected_isa() {
   static const Isa l = level_of(cpu_features());

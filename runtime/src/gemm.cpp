@@ -30,7 +30,6 @@ bool verbose() {
 }
 
 std::atomic<int> g_bf16_path{int(Bf16Path::Auto)};
-std::atomic<int> g_amx{-1};  // -1: from FFVO_AMX
 
 #if defined(__x86_64__)  // the bf16 dot and AMX paths exist on x86 only
 bool bf16_dot_wanted() {
@@ -43,18 +42,6 @@ bool bf16_dot_wanted() {
   }();
   return auto_dot;
 }
-
-bool amx_wanted() {
-  int v = g_amx.load(std::memory_order_relaxed);
-  if (v < 0) {
-    // On by default where the CPU has AMX-INT8 and Linux grants the tile state (it gives VNNI's
-    // sums bit for bit); FFVO_AMX=0 turns it off.
-    const char* s = std::getenv("FFVO_AMX");
-    v = !(s && *s == '0');
-    g_amx.store(v, std::memory_order_relaxed);
-  }
-  return v != 0;
-}
 #endif
 
 GemmKernel select_kernel(WeightType t) {
@@ -62,7 +49,7 @@ GemmKernel select_kernel(WeightType t) {
   GemmKernel k;
   bool found = false;
 #if defined(__x86_64__)
-  if (!found && isa >= Isa::Bf16 && t == WeightType::S8 && amx_wanted()) found = gemm_kernel_u8s8_amx(&k);
+  if (!found && isa >= Isa::Bf16 && t == WeightType::S8 && amx_allowed()) found = gemm_kernel_u8s8_amx(&k);
   if (!found && isa >= Isa::Bf16 && (t != WeightType::BF16 || bf16_dot_wanted()))
     found = gemm_kernels_bf16(t, &k);
   if (!found && isa >= Isa::Vnni) found = gemm_kernels_vnni(t, &k);
@@ -265,7 +252,7 @@ bool bf16_arithmetic_fast() {
 }
 
 bool set_amx_enabled(bool on) {
-  g_amx.store(on ? 1 : 0, std::memory_order_relaxed);
+  set_amx_allowed(on);
 #if defined(__x86_64__)
   GemmKernel k;
   return on && active_isa() >= Isa::Bf16 && gemm_kernel_u8s8_amx(&k);

@@ -105,6 +105,34 @@ TEST(ModelGolden, RepeatedRunsAreIdenticalAndAllocateNoMoreArena) {
   EXPECT_EQ(net.arena_high_water(), hw);
 }
 
+// Frames one per thread (encoder, heads, frame-attention blocks) must give the op-parallel and
+// the single-thread results bit for bit, also when the frame count leaves a remainder that runs
+// op-parallel (t - 1 frames on 2 threads when t is even, and the reverse).
+TEST(ModelGolden, FrameParallelRunsAreBitwiseEqualToSerialOnes) {
+  int t, h, w;
+  std::vector<float> imgs = frames_chw(&t, &h, &w);
+  ASSERT_GE(t, 3);
+  for (Precision p : {Precision::F32, Precision::Int8}) {
+    ModelOptions par, op, serial;
+    par.threads = op.threads = 2;
+    op.frame_parallel = false;
+    serial.threads = 1;
+    Model a(tiny_blob(p), par), b(tiny_blob(p), op), c(tiny_blob(p), serial);
+    for (int frames : {t, t - 1}) {
+      ChunkOutput oa = a.run(imgs.data(), frames, h, w), ob = b.run(imgs.data(), frames, h, w),
+                  oc = c.run(imgs.data(), frames, h, w);
+      for (const ChunkOutput* o : {&ob, &oc}) {
+        EXPECT_EQ(oa.local_points, o->local_points) << precision_name(p) << " T " << frames;
+        EXPECT_EQ(oa.conf, o->conf);
+        EXPECT_EQ(oa.poses, o->poses);
+        EXPECT_EQ(oa.pi3_poses, o->pi3_poses);
+        EXPECT_EQ(oa.pooled_features, o->pooled_features);
+        EXPECT_EQ(oa.camera_tokens, o->camera_tokens);
+      }
+    }
+  }
+}
+
 TEST(ModelGolden, FrameOrderPermutesPi3Outputs) {
   // pi3 is permutation-equivariant (spec/pi3.md 6): swapping two frames swaps their points.
   Model net(tiny_blob(Precision::F32));

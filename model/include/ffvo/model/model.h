@@ -26,8 +26,14 @@ namespace ffvo::model {
 
 struct ModelOptions {
   int threads = 0;  // 0: the global pool (FFVO_THREADS or the affinity count)
-  // Attention precision: "auto" = f32 for an f32 blob, bf16 otherwise.
+  // Attention precision: "auto" = f32 for an f32 blob; for quantized blobs bf16 where it is
+  // the fast kernel (runtime/attention.h: attention_bf16_fast), else f32.
   std::string attention = "auto";
+  // Encoder and heads one frame per thread (each frame's work single-threaded, in its own
+  // scratch arena) instead of every op split over the threads: the per-frame ops of small
+  // networks are too short to split well. Results are bitwise the same either way. The
+  // environment variable FFVO_FRAME_PARALLEL=0 turns it off.
+  bool frame_parallel = true;
 };
 
 // Stage outputs for fidelity tests, named as the reference's stages (docs/reference.md):
@@ -96,7 +102,18 @@ class Model {
     int64_t s_enc = 0;  // encoder tokens per frame: CLS + registers + patches
     int64_t s = 0;      // decoder tokens per frame: registers + patches
   };
-  void encode_frame(const float* img, const Geometry& g, float* dec_row, const RunOptions& ro);
+  void encode_frame(ExecContext& ctx, const float* img, const Geometry& g,
+                    const std::vector<float>& pos, float* dec_row, const RunOptions& ro);
+  void head_frame(ExecContext& ctx, const RopeTable& rope, const float* fr, int t,
+                  const Geometry& g, ChunkOutput* out, const RunOptions& ro);
+  // fn(ctx, f) for every frame f < t: frame-parallel (a serial context per thread) when
+  // enabled, the pool has threads to spare and no hook or observer watches the run; otherwise
+  // in order on the model's context.
+  void for_each_frame(int t, const RunOptions& ro,
+                      const std::function<void(ExecContext&, int)>& fn);
+  // A frame-attention block on t frames of `rows` rows each (row stride ldx), per frame.
+  void frame_block(const BlockWeights& w, const BlockShape& shape, float* x, int64_t ldx, int t,
+                   int64_t rows, const RunOptions& ro);
   void run_decoder(float* feat, const Geometry& g, const RunOptions& ro);
   void run_heads(const float* feat, const Geometry& g, ChunkOutput* out, const RunOptions& ro);
   std::vector<Pose> pose_decoder(const float* feat, int64_t ld_feat, const Geometry& g,
@@ -115,6 +132,8 @@ class Model {
   // pass does not spread its scratch over many blocks (peak RSS).
   std::unique_ptr<Arena> arena_;
   ExecContext ctx_;
+  bool frame_parallel_ = true;
+  std::vector<std::unique_ptr<Arena>> frame_arenas_;  // one per pool thread, for for_each_frame
   std::map<std::pair<int, int>, std::vector<float>> pos_cache_;
   std::map<std::array<int, 5>, RopeTable> rope_cache_;
 };

@@ -14,7 +14,8 @@
 // Precision:
 //   F32   f32 inner products and softmax.
 //   BF16  q, k, v and the probabilities are rounded to bf16 for the two inner products
-//         (vdpbf16ps at the Bf16 ISA level, an emulation with the same rounding below it);
+//         (AMX tiles at the Bf16 ISA level where the CPU has AMX-BF16, else vdpbf16ps there,
+//         an emulation with the same rounding below it);
 //         the online softmax and all accumulation stay f32. Expect ~1e-2 relative error
 //         against f32, as the upstream bf16 pipeline (spec/pi3.md 7).
 //
@@ -60,6 +61,11 @@ void attention(const AttentionArgs& args, ThreadPool* pool = nullptr);
 // and applied to v in double (bf16 precision rounds q, k, v and p to bf16 first). Slow; for
 // tests and the A/B switch.
 void attention_reference(const AttentionArgs& args, ThreadPool* pool = nullptr);
+
+// Whether BF16 attention is the faster precision here: AMX tiles (TDPBF16PS, the Bf16 level
+// with AMX-BF16, FFVO_AMX not 0) or a CPU where vdpbf16ps is fast (bf16_arithmetic_fast()).
+// The model's `auto` attention precision follows it for quantized blobs.
+bool attention_bf16_fast();
 
 // Name of the kernel attention() would run now ("flash_f32_avx512", "reference", ...).
 const char* attention_kernel_name(AttnPrecision precision);

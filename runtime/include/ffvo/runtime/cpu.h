@@ -43,6 +43,15 @@ struct CpuFeatures {
 };
 
 const CpuFeatures& cpu_features();
+// Whether this process may use AMX tile data: the CPU has AMX-TILE, the OS saves ZMM state, and
+// Linux granted the tile state (ARCH_REQ_XCOMP_PERM, asked once). Callers still check
+// amx_int8 / amx_bf16 for the instructions they use. Always false off x86-64.
+bool amx_tiles_permitted();
+// The AMX switch shared by the AMX kernels (int8 GEMM, bf16 attention): on unless the
+// environment variable FFVO_AMX=0 or set_amx_allowed(false) says otherwise. Whether AMX runs
+// also needs amx_tiles_permitted() and the Bf16 ISA level.
+bool amx_allowed();
+void set_amx_allowed(bool on);
 Isa detected_isa();            // best level this CPU + OS support
 Isa active_isa();              // min(detected, FFVO_MAX_ISA cap, set_max_isa cap)
 // Programmatic cap (tests, benches); also reapplies the env cap. A cap of the other

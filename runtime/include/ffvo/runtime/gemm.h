@@ -165,7 +165,8 @@ bool bf16_arithmetic_fast();
 
 // S8 layers through AMX (TDPBUSD) at the Bf16 level when the CPU has AMX-INT8 and Linux grants
 // the tile state: the same int32 sums as VNNI, bit for bit. On by default (docs/perf_gemm.md,
-// "AMX"); FFVO_AMX=0 or set_amx_enabled(false) turns it off. Returns whether AMX will be used.
+// "AMX"); FFVO_AMX=0 or set_amx_enabled(false) turns it off, for the AMX bf16 attention as well
+// (cpu.h: set_amx_allowed). Returns whether the int8 GEMM will use AMX.
 bool set_amx_enabled(bool on);
 
 // Name of the microkernel linear() uses for t at the active ISA level, e.g.
