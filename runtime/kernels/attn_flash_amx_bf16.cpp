@@ -179,15 +179,19 @@ void softmax_row(float* s, int width, int64_t lo, int64_t hi, float scale, TileS
                  uint16_t* pb) {
   const __m512 ninf = _mm512_set1_ps(-INFINITY);
   __m512 mx = ninf;
-  for (int v = 0; v < width; v += 16) {
-    __m512 x = _mm512_loadu_ps(s + v);
-    const __m512i j = _mm512_add_epi32(_mm512_set1_epi32(v), _mm512_setr_epi32(
-        0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
-    const __mmask16 in = _mm512_cmpge_epi32_mask(j, _mm512_set1_epi32(int(lo))) &
-                         _mm512_cmplt_epi32_mask(j, _mm512_set1_epi32(int(hi)));
-    x = _mm512_mask_blend_ps(in, ninf, x);
-    _mm512_storeu_ps(s + v, x);
-    mx = _mm512_max_ps(mx, x);
+  if (lo <= 0 && hi >= width) {  // every key of the block counts (the common case)
+    for (int v = 0; v < width; v += 16) mx = _mm512_max_ps(mx, _mm512_loadu_ps(s + v));
+  } else {
+    for (int v = 0; v < width; v += 16) {
+      __m512 x = _mm512_loadu_ps(s + v);
+      const __m512i j = _mm512_add_epi32(_mm512_set1_epi32(v), _mm512_setr_epi32(
+          0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
+      const __mmask16 in = _mm512_cmpge_epi32_mask(j, _mm512_set1_epi32(int(lo))) &
+                           _mm512_cmplt_epi32_mask(j, _mm512_set1_epi32(int(hi)));
+      x = _mm512_mask_blend_ps(in, ninf, x);
+      _mm512_storeu_ps(s + v, x);
+      mx = _mm512_max_ps(mx, x);
+    }
   }
   const float m_new = std::max(st.m[i], _mm512_reduce_max_ps(mx));
   st.alpha[i] = std::exp((st.m[i] - m_new) * scale);

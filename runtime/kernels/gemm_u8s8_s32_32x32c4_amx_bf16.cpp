@@ -4,8 +4,8 @@
 // Tiles: tmm0..3 = C (2 × 2 blocks of 16 rows × 16 int32 columns), tmm4..5 = A (16 rows ×
 // 64 u8 = 16 k groups), tmm6..7 = B (16 k groups × 16 columns × 4 s8, read straight from the
 // packed S8 panel at its 256-byte group stride). A 32-row block covers the 64-column panel in
-// two 32-column halves; K is walked in steps of 16 groups, and the remaining < 16 groups and the
-// rows of the last partial 32-row block are done by the VNNI micro-tile.
+// two 32-column halves; K is walked in steps of 16 groups, and the remaining < 16 groups are done
+// by the VNNI micro-tile. A last partial 32-row block runs on a zero-padded copy of its rows.
 // The file is built with the *_bf16 flags (the VNNI tail and the AVX-512 epilogue need them);
 // the AMX instructions are inline assembly and need no compiler flag.
 // GCC 12 warns inside its own AVX-512 intrinsic headers (the `__Y = __Y` idiom, GCC PR 105593).
@@ -15,6 +15,7 @@
 #include <immintrin.h>
 
 #include <cstring>
+#include <vector>
 
 #include "amx_tiles.h"
 #include "gemm_asm_avx512.h"
@@ -69,6 +70,23 @@ void amx_block(const uint8_t* a, int64_t lda, const int8_t* w, int64_t steps, in
   }
 }
 
+// The < 16 K groups past the AMX steps (VNNI micro-tile) and the epilogue of rows
+// [m + r, m + r + mr) of a block whose AMX sums are in acc.
+void finish_block(const GemmArgs& g, const uint8_t* pan, const int8_t* w, const uint8_t* a,
+                  int64_t m, int rows, int64_t tail0, int64_t groups, int64_t n0, int64_t cols,
+                  int32_t* acc) {
+  for (int r = 0; r < rows; r += 6) {
+    const int mr = rows - r < 6 ? rows - r : 6;
+    if (tail0 < groups) {
+      const uint8_t* rp[6];
+      tile_rows(a + (m + r) * g.lda + 4 * tail0, g.lda, mr, rp);
+      tile_asm_u8s8(rp, reinterpret_cast<const uint8_t*>(w + tail0 * 256), groups - tail0,
+                    acc + r * 64, 0);
+    }
+    finish_s8_tile_avx512(g, pan, m + r, mr, n0, cols, acc + r * 64);
+  }
+}
+
 void panel(const GemmArgs& g, int64_t p, int64_t m0, int64_t m1) {
   const uint8_t* pan = g.w + size_t(p) * g.panel_bytes;
   const int8_t* w = reinterpret_cast<const int8_t*>(pan + kS8WeightOff);
@@ -77,29 +95,31 @@ void panel(const GemmArgs& g, int64_t p, int64_t m0, int64_t m1) {
   const int64_t tail0 = steps * kGroupsPerStep;
   const int64_t n0 = p * kPanelN, cols = g.n - n0 < kPanelN ? g.n - n0 : kPanelN;
   alignas(64) int32_t acc[(kAmxRows + 6) * 64];  // + 6: the VNNI tail's last tile writes 6 rows
-  int64_t m = m0;
-  if (steps > 0 && m1 - m0 >= kAmxRows) {
-    amx::configure_tiles();
-    for (; m + kAmxRows <= m1; m += kAmxRows) {
-      amx_block(a + m * g.lda, g.lda, w, steps, acc);
-      for (int64_t r = 0; r < kAmxRows; r += 6) {
-        const int mr = kAmxRows - r < 6 ? int(kAmxRows - r) : 6;
-        if (tail0 < groups) {
-          const uint8_t* rows[6];
-          tile_rows(a + (m + r) * g.lda + 4 * tail0, g.lda, mr, rows);
-          tile_asm_u8s8(rows, reinterpret_cast<const uint8_t*>(w + tail0 * 256), groups - tail0,
-                        acc + r * 64, 0);
-        }
-        finish_s8_tile_avx512(g, pan, m + r, mr, n0, cols, acc + r * 64);
-      }
-    }
-    amx::release_tiles();
-  }
-  if (m < m1) {  // fewer than 32 rows left (or K < 64): the VNNI kernel
+  if (steps == 0) {  // K < 64: the VNNI kernel
     GemmKernel vnni;
     gemm_kernels_vnni(WeightType::S8, &vnni);
-    vnni.fn(g, p, m, m1);
+    vnni.fn(g, p, m0, m1);
+    return;
   }
+  amx::configure_tiles();
+  int64_t m = m0;
+  for (; m + kAmxRows <= m1; m += kAmxRows) {
+    amx_block(a + m * g.lda, g.lda, w, steps, acc);
+    finish_block(g, pan, w, a, m, int(kAmxRows), tail0, groups, n0, cols, acc);
+  }
+  if (m < m1) {
+    // A partial block (e.g. 21 of a frame's 85 tokens) through AMX on a zero-padded copy of
+    // its rows: the VNNI kernel took ~1/5 of a small network's GEMM time for them.
+    const int rows = int(m1 - m);
+    const int64_t bytes = steps * 64;  // the K the AMX steps read
+    thread_local std::vector<uint8_t> padded;
+    padded.assign(size_t(kAmxRows * bytes), 0);
+    for (int r = 0; r < rows; ++r)
+      std::memcpy(padded.data() + r * bytes, a + (m + r) * g.lda, size_t(bytes));
+    amx_block(padded.data(), bytes, w, steps, acc);
+    finish_block(g, pan, w, a, m, rows, tail0, groups, n0, cols, acc);
+  }
+  amx::release_tiles();
 }
 
 }  // namespace
