@@ -85,6 +85,21 @@ void pack_v(const float* v, int64_t ld, int64_t j0, int64_t j1, int64_t n_kv, co
 
 #define FFVO_TDP(b, a, c) "tdpbf16ps %%tmm" #b ", %%tmm" #a ", %%tmm" #c "\n\t"
 
+// C tiles 0..3 += [A(a0); A(a1)] . [B(b0) B(b1)]: rows of a0 / a1 (16 x 64 bytes, stride lda),
+// the 16 x 64-byte B tiles at b0 / b1 (stride ldb).
+inline void tdp_2x2(const void* a0, const void* a1, int64_t lda, const void* b0, const void* b1,
+                    int64_t ldb) {
+  __asm__ volatile(
+      "tileloadd (%[a0],%[lda],1), %%tmm4\n\t"
+      "tileloadd (%[a1],%[lda],1), %%tmm5\n\t"
+      "tileloadd (%[b0],%[ldb],1), %%tmm6\n\t"
+      "tileloadd (%[b1],%[ldb],1), %%tmm7\n\t"
+      FFVO_TDP(6, 4, 0) FFVO_TDP(7, 4, 1) FFVO_TDP(6, 5, 2) FFVO_TDP(7, 5, 3)
+      :
+      : [a0] "r"(a0), [a1] "r"(a1), [b0] "r"(b0), [b1] "r"(b1), [lda] "r"(lda), [ldb] "r"(ldb)
+      : "memory");
+}
+
 // S[32][32] (row stride kBlock floats) = the tile's queries . one 32-key sub-block.
 void scores_sub(const uint16_t* qb, int dpad, const uint32_t* kt, int ndc, float* s) {
   __asm__ volatile("tilezero %%tmm0\n\ttilezero %%tmm1\n\ttilezero %%tmm2\n\ttilezero %%tmm3" ::);
@@ -94,15 +109,7 @@ void scores_sub(const uint16_t* qb, int dpad, const uint32_t* kt, int ndc, float
     const uint16_t* a1 = a0 + 16 * dpad;
     const uint32_t* b0 = kt + size_t(dc) * kTileWords;
     const uint32_t* b1 = kt + size_t(ndc + dc) * kTileWords;
-    __asm__ volatile(
-        "tileloadd (%[a0],%[lda],1), %%tmm4\n\t"
-        "tileloadd (%[a1],%[lda],1), %%tmm5\n\t"
-        "tileloadd (%[b0],%[ldb],1), %%tmm6\n\t"
-        "tileloadd (%[b1],%[ldb],1), %%tmm7\n\t"
-        FFVO_TDP(6, 4, 0) FFVO_TDP(7, 4, 1) FFVO_TDP(6, 5, 2) FFVO_TDP(7, 5, 3)
-        :
-        : [a0] "r"(a0), [a1] "r"(a1), [b0] "r"(b0), [b1] "r"(b1), [lda] "r"(ldq), [ldb] "r"(ldk)
-        : "memory");
+    tdp_2x2(a0, a1, ldq, b0, b1, ldk);
   }
   const int64_t lds = kBlock * 4;
   float* s2 = s + 16 * kBlock;
@@ -127,16 +134,7 @@ void values_cols(const uint16_t* pb, const uint32_t* vt, int ncc, int nsub, int 
     const uint16_t* a1 = a0 + 16 * kBlock;
     const uint32_t* b0 = vt + size_t(sb) * size_t(ncc) * kTileWords;
     if (pair == 2) {
-      const uint32_t* b1 = b0 + kTileWords;
-      __asm__ volatile(
-          "tileloadd (%[a0],%[lda],1), %%tmm4\n\t"
-          "tileloadd (%[a1],%[lda],1), %%tmm5\n\t"
-          "tileloadd (%[b0],%[ldb],1), %%tmm6\n\t"
-          "tileloadd (%[b1],%[ldb],1), %%tmm7\n\t"
-          FFVO_TDP(6, 4, 0) FFVO_TDP(7, 4, 1) FFVO_TDP(6, 5, 2) FFVO_TDP(7, 5, 3)
-          :
-          : [a0] "r"(a0), [a1] "r"(a1), [b0] "r"(b0), [b1] "r"(b1), [lda] "r"(ldp), [ldb] "r"(ldv)
-          : "memory");
+      tdp_2x2(a0, a1, ldp, b0, b0 + kTileWords, ldv);
     } else {
       __asm__ volatile(
           "tileloadd (%[a0],%[lda],1), %%tmm4\n\t"
@@ -221,17 +219,8 @@ void amx_tile(const AttentionArgs& a, const Layout& L, int64_t b, int h, int64_t
                           (__m256i)_mm512_cvtneps_pbh(load16(row, c, L.hd)));
     }
   }
-  int64_t kv0 = 0, kv1 = a.n_kv;
-  const bool windowed = a.kv_begin != nullptr;
-  if (windowed) {
-    kv0 = a.n_kv;
-    kv1 = 0;
-    for (int64_t i = 0; i < nq; ++i) {
-      kv0 = std::min(kv0, a.kv_begin[i0 + i]);
-      kv1 = std::max(kv1, a.kv_end[i0 + i]);
-    }
-    kv0 -= kv0 % kSub;  // blocks start on a packed sub-block
-  }
+  int64_t kv0, kv1;  // blocks start on a packed sub-block
+  const bool windowed = tile_key_range(a, i0, nq, kSub, &kv0, &kv1);
   float* s = sc.s.get<float>(size_t(kQ) * kBlock);
   uint16_t* pb = sc.pb.get<uint16_t>(size_t(kQ) * kBlock);
   float* o = sc.ot.get<float>(size_t(2) * kQ * size_t(L.hd));

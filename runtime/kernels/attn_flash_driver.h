@@ -64,6 +64,23 @@ struct FlashScratch {
 
 inline float round_bf16(float x) { return bf16_to_f32(f32_to_bf16(x)); }
 
+// The keys [kv0, kv1) that queries i0 .. i0 + nq - 1 see: all, or the union of their windows
+// with kv0 rounded down to a multiple of `align`. Returns whether the call has windows.
+inline bool tile_key_range(const AttentionArgs& a, int64_t i0, int64_t nq, int64_t align,
+                           int64_t* kv0, int64_t* kv1) {
+  *kv0 = 0;
+  *kv1 = a.n_kv;
+  if (!a.kv_begin) return false;
+  *kv0 = a.n_kv;
+  *kv1 = 0;
+  for (int64_t i = 0; i < nq; ++i) {
+    *kv0 = std::min(*kv0, a.kv_begin[i0 + i]);
+    *kv1 = std::max(*kv1, a.kv_end[i0 + i]);
+  }
+  *kv0 -= *kv0 % align;
+  return true;
+}
+
 template <class P, int QV>
 void flash_tile(const AttentionArgs& a, bool emulate_bf16, int64_t b, int h, int64_t i0,
                 int64_t nq, const typename P::KvWord* kpack, const typename P::KvWord* vpack,
@@ -76,17 +93,8 @@ void flash_tile(const AttentionArgs& a, bool emulate_bf16, int64_t b, int h, int
 
   P::template pack_q<QV>(q, a.ld_q, nq, hd, emulate_bf16, sc);
 
-  int64_t kv0 = 0, kv1 = a.n_kv;
-  const bool windowed = a.kv_begin != nullptr;
-  if (windowed) {
-    kv0 = a.n_kv;
-    kv1 = 0;
-    for (int64_t i = 0; i < nq; ++i) {
-      kv0 = std::min(kv0, a.kv_begin[i0 + i]);
-      kv1 = std::max(kv1, a.kv_end[i0 + i]);
-    }
-    kv0 &= ~int64_t(1);  // blocks start on an even key: the bf16 value pairs are (2j, 2j+1)
-  }
+  int64_t kv0, kv1;  // blocks start on an even key: the bf16 value pairs are (2j, 2j+1)
+  const bool windowed = tile_key_range(a, i0, nq, 2, &kv0, &kv1);
   float* s = sc.s.get<float>(size_t(KB) * QT);
   float* ot = sc.ot.get<float>(size_t(hd) * QT);
   std::memset(ot, 0, sizeof(float) * size_t(hd) * QT);

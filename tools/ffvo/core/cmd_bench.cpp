@@ -134,7 +134,9 @@ int cmd_bench(int argc, char** argv) {
   a.option("warmup", "1", "untimed runs first (the first run sizes the arena)");
   a.option("iters", "3", "timed runs");
   a.option("threads", "0", "worker threads (0: FFVO_THREADS or the affinity count)");
-  a.option("attention", "auto", "attention precision: auto (f32 for an f32 blob, else bf16), f32, bf16");
+  a.option("attention", "auto",
+           "attention precision: auto (f32 for an f32 blob; otherwise bf16 where it is the fast "
+           "kernel: AMX tiles, AMD Zen 4/5; else f32), f32, bf16");
   a.option("seed", "1", "seed of the synthetic frames");
   a.option("input", "",
            "frames from this safetensors file (tensor 'frames', (T,3,H,W) in [0,1]) instead of "
