@@ -5,7 +5,7 @@
   * OpenVINO: the ONNX graph as OpenVINO IR (f32) -> ov_f32/model.xml, and NNCF post-training
     quantization of that IR (static: activation ranges calibrated on calib.safetensors, a
     different frame set than the timed one; model_type TRANSFORMER) -> ov_int8/model.xml
-  quantize_models.py --work DIR [--skip ort,ov]
+  quantize_models.py --work DIR [--skip ort,ov,ov_int8]   (ov_int8: the IR only, no NNCF)
 """
 import argparse
 import json
@@ -36,8 +36,7 @@ def ort_int8(work, log):
                        "method": "quantize_dynamic QInt8 per_channel, op_types MatMul+Gemm"}
 
 
-def ov_models(work, log, calib_frames):
-    import nncf
+def ov_models(work, log, calib_frames, int8=True):
     import openvino as ov
     src = os.path.join(work, "onnx_f32", "model.onnx")
     t0 = time.time()
@@ -45,6 +44,9 @@ def ov_models(work, log, calib_frames):
     os.makedirs(os.path.join(work, "ov_f32"), exist_ok=True)
     ov.save_model(model, os.path.join(work, "ov_f32", "model.xml"), compress_to_fp16=False)
     log["ov_f32"] = {"seconds": time.time() - t0, "method": "ov.convert_model (ONNX -> IR, f32 weights)"}
+    if not int8:
+        return
+    import nncf
     frames = load_f32(os.path.join(work, "calib.safetensors"))["frames"][None]
     t0 = time.time()
     q = nncf.quantize(model, nncf.Dataset([frames]), subset_size=calib_frames,
@@ -63,7 +65,9 @@ def main():
     skip = set(filter(None, a.skip.split(",")))
     path = os.path.join(a.work, "quantize.json")
     log = json.load(open(path)) if os.path.exists(path) else {}
-    for name, fn in (("ort", lambda: ort_int8(a.work, log)), ("ov", lambda: ov_models(a.work, log, 1))):
+    steps = (("ort", lambda: ort_int8(a.work, log)),
+             ("ov", lambda: ov_models(a.work, log, 1, int8="ov_int8" not in skip)))
+    for name, fn in steps:
         if name in skip:
             continue
         try:

@@ -54,7 +54,7 @@ def setup(a, work):
                 cmd += ["--pose-decoder", s["pose_ckpt"]]
             sh(cmd)
     if not os.path.exists(os.path.join(work, "quantize.json")):
-        sh([py, os.path.join(HERE, "quantize_models.py"), "--work", work])
+        sh([py, os.path.join(HERE, "quantize_models.py"), "--work", work, "--skip", a.quantize_skip])
     return s
 
 
@@ -181,6 +181,9 @@ def main():
     ap.add_argument("--ffvo", default=os.path.join(REPO, "build-peers", "tools", "ffvo"))
     ap.add_argument("--ckpt", default="")
     ap.add_argument("--pose-ckpt", default="")
+    ap.add_argument("--quantize-skip", default="",
+                    help="quantize_models.py steps to skip: ort (ORT dynamic int8), ov (OpenVINO "
+                         "IR and int8), ov_int8 (NNCF only; at full size it runs for hours here)")
     ap.add_argument("--tag", default="")
     a = ap.parse_args()
     a.ffvo = os.path.abspath(a.ffvo)
