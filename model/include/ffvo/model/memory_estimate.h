@@ -3,6 +3,9 @@
 // `ffvo inspect --estimate`). The terms are the ones docs/perf_model.md 2 measured: the mapped
 // weights (every page is touched by one pass), the Arena that Model::run reserves for the
 // chunk shape, and the chunk's input tensor and outputs, all linear in the chunk's frames.
+// Not counted: when frames run one per thread (docs/model.md, "Threads"), each thread's frame
+// scratch lives in an arena of its own (measured: +53 MiB for the full-size network on 2 threads,
+// < 1 MiB for the shipped small one); the estimate's 16 MiB margin covers the small network only.
 #pragma once
 #include <cstdint>
 
