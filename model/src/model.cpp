@@ -122,17 +122,17 @@ void Model::for_each_frame(int t, const RunOptions& ro,
     std::exception_ptr error;
     std::mutex error_mutex;
     parallel_for(ctx_.pool, n_par, [&](int64_t f, int thread) {
+      ExecContext c = ctx_;
+      c.pool = nullptr;
+      c.arena = frame_arenas_[size_t(thread)].get();
+      const Arena::Mark mark = c.arena->mark();
       try {
-        ExecContext c = ctx_;
-        c.pool = nullptr;
-        c.arena = frame_arenas_[size_t(thread)].get();
-        Arena::Mark mark = c.arena->mark();
         fn(c, int(f));
-        c.arena->reset(mark);
       } catch (...) {  // a pool worker must not throw: the first error is rethrown below
         std::lock_guard<std::mutex> lock(error_mutex);
         if (!error) error = std::current_exception();
       }
+      c.arena->reset(mark);
     });
     if (error) std::rethrow_exception(error);
     f0 = n_par;
