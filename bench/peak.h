@@ -17,11 +17,11 @@
 #include <vector>
 
 #include "amx_tiles.h"
-#include "ffvo/runtime/cpu.h"
 
 namespace ffvo_bench {
 
-// AmxBf16: TDPBF16PS on tiles (only where ffvo::amx_tiles_permitted() and the CPU has AMX-BF16).
+// AmxBf16: TDPBF16PS on tiles (call only where the CPU has AMX-BF16 and
+// ffvo::amx_tiles_permitted(), e.g. when attention_kernel_name() says "flash_bf16_amx").
 enum class PeakKind { Fma32, Vnni8, Bf16, AmxBf16 };
 
 // Operations (FLOP or integer OP: a multiply-add counts 2) per instruction, 512-bit forms.
@@ -33,10 +33,6 @@ inline double peak_ops_per_instr(PeakKind k) {
     case PeakKind::AmxBf16: return 2.0 * 16 * 16 * 32;  // a 16 x 16 tile, 32 bf16 per row
   }
   return 0;
-}
-
-inline bool amx_bf16_peak_available() {
-  return ffvo::cpu_features().amx_bf16 && ffvo::amx_tiles_permitted();
 }
 
 // The loops are inline assembly: GCC 12 keeps an array of 24 __m512 accumulators partly in

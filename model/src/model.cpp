@@ -110,41 +110,49 @@ const RopeTable& Model::rope2d_for(int h, int w, int n_before, int n_after, int 
   return rope_cache_.emplace(key, std::move(t)).first->second;
 }
 
+int Model::parallel_frames(int t, const RunOptions& ro) const {
+  const int nt = ctx_.pool ? ctx_.pool->n_threads() : 1;
+  if (!frame_parallel_ || nt < 2 || t < nt || ro.hook || ctx_.observer) return 0;
+  return t / nt * nt;  // whole rounds of nt frames
+}
+
+void Model::run_parallel_frames(int n, const std::function<void(ExecContext&, int)>& fn) {
+  if (n == 0) return;
+  const int nt = ctx_.pool->n_threads();
+  while (int(frame_arenas_.size()) < nt) frame_arenas_.push_back(std::make_unique<Arena>());
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  parallel_for(ctx_.pool, n, [&](int64_t f, int thread) {
+    ExecContext c = ctx_;
+    c.pool = nullptr;
+    c.arena = frame_arenas_[size_t(thread)].get();
+    const Arena::Mark mark = c.arena->mark();
+    try {
+      fn(c, int(f));
+    } catch (...) {  // a pool worker must not throw: the first error is rethrown below
+      std::lock_guard<std::mutex> lock(error_mutex);
+      if (!error) error = std::current_exception();
+    }
+    c.arena->reset(mark);
+  });
+  if (error) std::rethrow_exception(error);
+}
+
 void Model::for_each_frame(int t, const RunOptions& ro,
                            const std::function<void(ExecContext&, int)>& fn) {
-  const int nt = ctx_.pool ? ctx_.pool->n_threads() : 1;
-  const bool parallel = frame_parallel_ && nt > 1 && t >= nt && !ro.hook && !ctx_.observer;
-  int f0 = 0;
-  if (parallel) {
-    // Whole rounds of nt frames run one per thread; the frames left over run op-parallel.
-    const int n_par = t / nt * nt;
-    while (int(frame_arenas_.size()) < nt) frame_arenas_.push_back(std::make_unique<Arena>());
-    std::exception_ptr error;
-    std::mutex error_mutex;
-    parallel_for(ctx_.pool, n_par, [&](int64_t f, int thread) {
-      ExecContext c = ctx_;
-      c.pool = nullptr;
-      c.arena = frame_arenas_[size_t(thread)].get();
-      const Arena::Mark mark = c.arena->mark();
-      try {
-        fn(c, int(f));
-      } catch (...) {  // a pool worker must not throw: the first error is rethrown below
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-      }
-      c.arena->reset(mark);
-    });
-    if (error) std::rethrow_exception(error);
-    f0 = n_par;
-  }
-  for (int f = f0; f < t; ++f) fn(ctx_, f);
+  const int n = parallel_frames(t, ro);
+  run_parallel_frames(n, fn);
+  for (int f = n; f < t; ++f) fn(ctx_, f);  // the frames left over, op-parallel
 }
 
 void Model::frame_block(const BlockWeights& w, const BlockShape& shape, float* x, int64_t ldx,
                         int t, int64_t rows, const RunOptions& ro) {
-  for_each_frame(t, ro, [&](ExecContext& ctx, int f) {
+  const int n = parallel_frames(t, ro);
+  run_parallel_frames(n, [&](ExecContext& ctx, int f) {
     transformer_block(ctx, w, shape, x + int64_t(f) * rows * ldx, ldx, 1, rows, false);
   });
+  // The rest in one op-parallel call: transformer_block groups its sequences into long GEMMs.
+  if (n < t) transformer_block(ctx_, w, shape, x + int64_t(n) * rows * ldx, ldx, t - n, rows, false);
 }
 
 void Model::encode_frame(ExecContext& ctx, const float* img, const Geometry& g,

@@ -106,9 +106,13 @@ class Model {
                     const std::vector<float>& pos, float* dec_row, const RunOptions& ro);
   void head_frame(ExecContext& ctx, const RopeTable& rope, const float* fr, int t,
                   const Geometry& g, ChunkOutput* out, const RunOptions& ro);
-  // fn(ctx, f) for every frame f < t: frame-parallel (a serial context per thread) when
-  // enabled, the pool has threads to spare and no hook or observer watches the run; otherwise
-  // in order on the model's context.
+  // How many of t frames run one per thread (whole rounds of the pool's threads): 0 unless
+  // enabled, the pool has threads to spare and no hook or observer watches the run.
+  int parallel_frames(int t, const RunOptions& ro) const;
+  // fn(ctx, f) for f < n, one frame per thread, each with a serial context and its own arena.
+  void run_parallel_frames(int n, const std::function<void(ExecContext&, int)>& fn);
+  // fn(ctx, f) for every frame f < t: parallel_frames(t) of them one per thread, the rest in
+  // order on the model's (op-parallel) context.
   void for_each_frame(int t, const RunOptions& ro,
                       const std::function<void(ExecContext&, int)>& fn);
   // A frame-attention block on t frames of `rows` rows each (row stride ldx), per frame.
