@@ -43,6 +43,12 @@ function(ffvo_test_per_isa area)
   endif()
 endfunction()
 
+# No per-ISA object may define a weak symbol (issue 15 §0; tests/lint/check_isa_symbols.sh).
+# Every build type runs it: which inline code stays out of line depends on -O and sanitizers.
+add_test(NAME isa_symbols COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lint/check_isa_symbols.sh
+         $<TARGET_FILE:ffvo_runtime> $<TARGET_FILE:ffvo_quant> $<TARGET_FILE:ffvo_model>)
+set_tests_properties(isa_symbols PROPERTIES ENVIRONMENT "NM=${CMAKE_NM}")
+
 ffvo_add_test_area(runtime ffvo_runtime)
 ffvo_test_per_isa(runtime)
 ffvo_add_test_area(quant ffvo_quant ffvo_runtime)

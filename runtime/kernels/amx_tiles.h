@@ -8,6 +8,7 @@
 
 namespace ffvo {
 namespace amx {
+namespace {  // internal linkage: included by per-ISA files only (isa_local.h)
 
 struct alignas(64) TileConfig {
   uint8_t palette = 1, start_row = 0;
@@ -27,5 +28,6 @@ inline void configure_tiles() {
 
 inline void release_tiles() { __asm__ volatile("tilerelease" ::); }
 
+}  // namespace
 }  // namespace amx
 }  // namespace ffvo

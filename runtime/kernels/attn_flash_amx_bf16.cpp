@@ -191,13 +191,13 @@ void softmax_row(float* s, int width, int64_t lo, int64_t hi, float scale, TileS
       mx = _mm512_max_ps(mx, x);
     }
   }
-  const float m_new = std::max(st.m[i], _mm512_reduce_max_ps(mx));
-  st.alpha[i] = std::exp((st.m[i] - m_new) * scale);
+  const float m_new = imax(st.m[i], _mm512_reduce_max_ps(mx));
+  st.alpha[i] = expf((st.m[i] - m_new) * scale);
   st.m[i] = m_new;
   const __m512 vscale = _mm512_set1_ps(scale);
   // -m' scale, capped so that a fully masked row (m' = -FLT_MAX) with scale > 1 gives
   // -inf + FLT_MAX = -inf, never -inf + inf.
-  const __m512 nsm = _mm512_set1_ps(std::min(-m_new * scale, FLT_MAX));
+  const __m512 nsm = _mm512_set1_ps(imin(-m_new * scale, FLT_MAX));
   __m512 sum = _mm512_setzero_ps();
   for (int v = 0; v < width; v += 16) {
     const __m512 p = v512::exp_ps(_mm512_fmadd_ps(_mm512_loadu_ps(s + v), vscale, nsm));
@@ -225,7 +225,7 @@ void amx_tile(const AttentionArgs& a, const Layout& L, int64_t b, int h, int64_t
   uint16_t* pb = sc.pb.get<uint16_t>(size_t(kQ) * kBlock);
   float* o = sc.ot.get<float>(size_t(2) * kQ * size_t(L.hd));
   float* ob = o + size_t(kQ) * size_t(L.hd);
-  std::memset(o, 0, sizeof(float) * size_t(kQ) * size_t(L.hd));
+  memset(o, 0, sizeof(float) * size_t(kQ) * size_t(L.hd));
   TileState st;
   for (int i = 0; i < kQ; ++i) {
     st.m[i] = -FLT_MAX;
@@ -234,7 +234,7 @@ void amx_tile(const AttentionArgs& a, const Layout& L, int64_t b, int h, int64_t
 
   amx::configure_tiles();
   for (int64_t j0 = kv0; j0 < kv1; j0 += kBlock) {
-    const int64_t nk = std::min<int64_t>(kBlock, kv1 - j0);
+    const int64_t nk = imin<int64_t>(kBlock, kv1 - j0);
     const int nsub = int((nk + kSub - 1) / kSub);
     const int64_t sb0 = j0 / kSub;
     for (int u = 0; u < nsub; ++u) {
@@ -245,13 +245,13 @@ void amx_tile(const AttentionArgs& a, const Layout& L, int64_t b, int h, int64_t
       int64_t lo = 0, hi = nk;
       if (windowed && i < nq) {
         lo = a.kv_begin[i0 + i] - j0;
-        hi = std::min(nk, a.kv_end[i0 + i] - j0);
+        hi = imin(nk, a.kv_end[i0 + i] - j0);
       }
       softmax_row(s + i * kBlock, nsub * kSub, lo, hi, a.scale, st, i, pb + i * kBlock);
     }
     const uint32_t* vt = vp + size_t(sb0) * size_t(L.ncc) * kTileWords;
     for (int cc = 0; cc < L.ncc; cc += 2) {
-      const int pair = std::min(2, L.ncc - cc);
+      const int pair = imin(2, L.ncc - cc);
       values_cols(pb, vt + size_t(cc) * kTileWords, L.ncc, nsub, pair, ob + cc * 16, L.hd);
     }
     for (int i = 0; i < kQ; ++i) {
@@ -281,8 +281,8 @@ bool attn_flash_amx_available() {
 
 void attn_flash_amx_bf16(const AttentionArgs& a, ThreadPool* pool) {
   const Layout L(a);
-  const int n_threads = pool ? std::max(1, pool->n_threads()) : 1;
-  std::vector<FlashScratch> scratch(static_cast<size_t>(n_threads));
+  const int n_threads = pool ? imax(1, pool->n_threads()) : 1;
+  ScopedArray<FlashScratch> scratch(static_cast<size_t>(n_threads));
   auto pack = [&](int64_t b, int h, int64_t j0, int64_t j1, uint32_t* kd, uint32_t* vd) {
     pack_k(a.k + b * a.batch_k + int64_t(h) * L.hd, a.ld_k, j0, j1, a.n_kv, L, kd);
     pack_v(a.v + b * a.batch_v + int64_t(h) * L.hd, a.ld_v, j0, j1, a.n_kv, L, vd);

@@ -64,7 +64,7 @@ struct Bf16Kernels : Avx512Ops {
                              (__m256i)_mm512_cvtneps_pbh(_mm512_loadu_ps(q + i * ldq + c)));
         }
       } else {
-        std::memset(row, 0, sizeof(row));
+        memset(row, 0, sizeof(row));
       }
       for (int p = 0; p < hd / 2; ++p) qt[p * QT + i] = row[p];
     }

@@ -21,42 +21,24 @@
 // page; reading 8k such rows for every query tile thrashed the TLB, and the bf16 kernel would
 // otherwise convert every key block once per query tile.
 #pragma once
-#include <algorithm>
-#include <cfloat>
-#include <cmath>
-#include <cstdint>
-#include <cstdlib>
-#include <cstring>
-#include <vector>
+#include <float.h>
+#include <math.h>
+#include <stdint.h>
+#include <string.h>
 
 #include "ffvo/runtime/attention.h"
 #include "ffvo/runtime/half.h"
 #include "ffvo/runtime/thread_pool.h"
+#include "isa_local.h"
 
 namespace ffvo {
 namespace kern {
 namespace {
 
-// 64-byte aligned scratch, grown on demand.
-struct AlignedBuf {
-  void* p = nullptr;
-  size_t bytes = 0;
-  AlignedBuf() = default;
-  AlignedBuf(const AlignedBuf&) = delete;
-  AlignedBuf& operator=(const AlignedBuf&) = delete;
-  ~AlignedBuf() { std::free(p); }
-  template <class T>
-  T* get(size_t n) {
-    const size_t need = ((n * sizeof(T)) + 63) & ~size_t(63);
-    if (need > bytes) {
-      std::free(p);
-      p = std::aligned_alloc(64, need);
-      if (!p) throw std::bad_alloc();
-      bytes = need;
-    }
-    return static_cast<T*>(p);
-  }
-};
+using isa_local::AlignedBuf;
+using isa_local::imax;
+using isa_local::imin;
+using isa_local::ScopedArray;
 
 struct FlashScratch {
   AlignedBuf qt, s, ot, pb;
@@ -74,8 +56,8 @@ inline bool tile_key_range(const AttentionArgs& a, int64_t i0, int64_t nq, int64
   *kv0 = a.n_kv;
   *kv1 = 0;
   for (int64_t i = 0; i < nq; ++i) {
-    *kv0 = std::min(*kv0, a.kv_begin[i0 + i]);
-    *kv1 = std::max(*kv1, a.kv_end[i0 + i]);
+    *kv0 = imin(*kv0, a.kv_begin[i0 + i]);
+    *kv1 = imax(*kv1, a.kv_end[i0 + i]);
   }
   *kv0 -= *kv0 % align;
   return true;
@@ -97,7 +79,7 @@ void flash_tile(const AttentionArgs& a, bool emulate_bf16, int64_t b, int h, int
   const bool windowed = tile_key_range(a, i0, nq, 2, &kv0, &kv1);
   float* s = sc.s.get<float>(size_t(KB) * QT);
   float* ot = sc.ot.get<float>(size_t(hd) * QT);
-  std::memset(ot, 0, sizeof(float) * size_t(hd) * QT);
+  memset(ot, 0, sizeof(float) * size_t(hd) * QT);
   V vm[QV], vl[QV];
   for (int v = 0; v < QV; ++v) {
     vm[v] = P::set1(-FLT_MAX);
@@ -106,7 +88,7 @@ void flash_tile(const AttentionArgs& a, bool emulate_bf16, int64_t b, int h, int
   const V vscale = P::set1(a.scale);
 
   for (int64_t j0 = kv0; j0 < kv1; j0 += KB) {
-    const int nk = int(std::min<int64_t>(KB, kv1 - j0));
+    const int nk = int(imin<int64_t>(KB, kv1 - j0));
     P::template qk<QV>(kpack, j0, nk, hd, sc, s);
 
     if (windowed) {  // -inf outside each query's own window
@@ -176,25 +158,25 @@ void flash_schedule(const AttentionArgs& a, int64_t qt_max, int64_t pack_rows, s
   const int64_t n_bh = a.batch * a.heads;
   // At least 32 tiles per group, and packed copies of at most ~256 MiB.
   const size_t bh_bytes = (kw + vw) * sizeof(Word);
-  int64_t group = std::max<int64_t>(1, (32 + tiles - 1) / tiles);
-  group = std::min<int64_t>(group, std::max<int64_t>(1, int64_t((size_t(256) << 20) / std::max<size_t>(bh_bytes, 1))));
-  group = std::min(group, n_bh);
+  int64_t group = imax<int64_t>(1, (32 + tiles - 1) / tiles);
+  group = imin<int64_t>(group, imax<int64_t>(1, int64_t((size_t(256) << 20) / imax<size_t>(bh_bytes, 1))));
+  group = imin(group, n_bh);
   AlignedBuf packed;
   Word* pk = packed.get<Word>(size_t(group) * (kw + vw));
   const int64_t pack_chunks = (pack_rows + kPackRows - 1) / kPackRows;
 
   for (int64_t g0 = 0; g0 < n_bh; g0 += group) {
-    const int64_t gn = std::min(group, n_bh - g0);
+    const int64_t gn = imin(group, n_bh - g0);
     parallel_for(pool, gn * pack_chunks, [&](int64_t t, int) {
       const int64_t bh = g0 + t / pack_chunks, c = t % pack_chunks;
-      const int64_t j0 = c * kPackRows, j1 = std::min(pack_rows, j0 + kPackRows);
+      const int64_t j0 = c * kPackRows, j1 = imin(pack_rows, j0 + kPackRows);
       Word* kp = pk + size_t(bh - g0) * (kw + vw);
       pack(bh / a.heads, int(bh % a.heads), j0, j1, kp, kp + kw);
     });
     parallel_for(pool, gn * tiles, [&](int64_t t, int thread) {
       const int64_t bh = g0 + t / tiles, i0 = (t % tiles) * qt_max;
       const Word* kp = pk + size_t(bh - g0) * (kw + vw);
-      tile(bh / a.heads, int(bh % a.heads), i0, std::min<int64_t>(qt_max, a.n_q - i0), kp,
+      tile(bh / a.heads, int(bh % a.heads), i0, imin<int64_t>(qt_max, a.n_q - i0), kp,
            kp + kw, thread);
     });
   }
@@ -205,8 +187,8 @@ template <class P>
 void flash_run(const AttentionArgs& a, bool emulate_bf16, ThreadPool* pool) {
   using Word = typename P::KvWord;
   const int hd = a.head_dim;
-  const int n_threads = pool ? std::max(1, pool->n_threads()) : 1;
-  std::vector<FlashScratch> scratch(static_cast<size_t>(n_threads));
+  const int n_threads = pool ? imax(1, pool->n_threads()) : 1;
+  ScopedArray<FlashScratch> scratch(static_cast<size_t>(n_threads));
   auto pack = [&](int64_t b, int h, int64_t j0, int64_t j1, Word* kp, Word* vp) {
     P::pack_k(a.k + b * a.batch_k + int64_t(h) * hd, a.ld_k, j0, j1, hd, emulate_bf16, kp);
     P::pack_v(a.v + b * a.batch_v + int64_t(h) * hd, a.ld_v, j0, j1, a.n_kv, hd, emulate_bf16, vp);
@@ -250,7 +232,7 @@ struct F32Kernels : Ops {
       if (round) {
         for (int c = 0; c < hd; ++c) d[c] = round_bf16(src[c]);
       } else {
-        std::memcpy(d, src, sizeof(float) * size_t(hd));
+        memcpy(d, src, sizeof(float) * size_t(hd));
       }
     }
   }

@@ -12,8 +12,8 @@ namespace ffvo {
 namespace gemm_detail {
 
 // Offsets inside one packed panel (see gemm.h for the layout).
-inline int64_t k_pad4(int64_t k) { return (k + 3) & ~int64_t(3); }
-inline int64_t k_pad2(int64_t k) { return (k + 1) & ~int64_t(1); }
+static inline int64_t k_pad4(int64_t k) { return (k + 3) & ~int64_t(3); }
+static inline int64_t k_pad2(int64_t k) { return (k + 1) & ~int64_t(1); }
 constexpr size_t kS8ColsumOff = 0;
 constexpr size_t kS8ScaleOff = 4 * kPanelN;
 constexpr size_t kS8BiasOff = 8 * kPanelN;

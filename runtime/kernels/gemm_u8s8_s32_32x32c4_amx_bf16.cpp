@@ -14,12 +14,12 @@
 #endif
 #include <immintrin.h>
 
-#include <cstring>
-#include <vector>
+#include <string.h>
 
 #include "amx_tiles.h"
 #include "gemm_asm_avx512.h"
 #include "gemm_epilogue_avx512.h"
+#include "isa_local.h"
 
 namespace ffvo {
 namespace gemm_detail {
@@ -112,11 +112,11 @@ void panel(const GemmArgs& g, int64_t p, int64_t m0, int64_t m1) {
     // its rows: the VNNI kernel took ~1/5 of a small network's GEMM time for them.
     const int rows = int(m1 - m);
     const int64_t bytes = steps * 64;  // the K the AMX steps read
-    thread_local std::vector<uint8_t> padded;
-    padded.assign(size_t(kAmxRows * bytes), 0);
-    for (int r = 0; r < rows; ++r)
-      std::memcpy(padded.data() + r * bytes, a + (m + r) * g.lda, size_t(bytes));
-    amx_block(padded.data(), bytes, w, steps, acc);
+    thread_local isa_local::AlignedBuf scratch;
+    uint8_t* padded = scratch.get<uint8_t>(size_t(kAmxRows * bytes));
+    memset(padded + rows * bytes, 0, size_t((kAmxRows - rows) * bytes));
+    for (int r = 0; r < rows; ++r) memcpy(padded + r * bytes, a + (m + r) * g.lda, size_t(bytes));
+    amx_block(padded, bytes, w, steps, acc);
     finish_block(g, pan, w, a, m, rows, tail0, groups, n0, cols, acc);
   }
   amx::release_tiles();

@@ -3,8 +3,7 @@
 // the rule of ops.h (multiply by the f32 reciprocal, round half to even via roundscale).
 #include "vmath_avx512.h"  // first: it sets the diagnostics for the intrinsics
 
-#include <algorithm>
-#include <cmath>
+#include <math.h>
 
 #include "vmath_kernels.h"
 
@@ -42,7 +41,7 @@ inline void layer_norm_row(const float* x, float* y, int64_t n, const float* gam
     acc0 = _mm512_fmadd_ps(d, d, acc0);
   }
   const float var = v512::hsum(_mm512_add_ps(acc0, acc1)) / float(n);
-  const __m512 vrstd = _mm512_set1_ps(float(1.0 / std::sqrt(double(var) + double(eps))));
+  const __m512 vrstd = _mm512_set1_ps(float(1.0 / sqrt(double(var) + double(eps))));
   __m512 vlo = _mm512_setzero_ps(), vhi = _mm512_setzero_ps();
   for (j = 0; j < n; j += 16) {
     const __mmask16 m = v512::head_mask(n - j);

@@ -6,7 +6,7 @@
 #endif
 #include <immintrin.h>
 
-#include <cmath>
+#include <math.h>
 
 #include "gemm_kernels.h"
 
@@ -29,7 +29,7 @@ void quant_rows_avx512(const float* x, int64_t ld, int64_t m0, int64_t m1, int64
     const float lo = _mm512_reduce_min_ps(vlo), hi = _mm512_reduce_max_ps(vhi);
     const float scale = hi > lo ? (hi - lo) / 255.0f : 1.0f;
     const float inv = 1.0f / scale;
-    float zf = std::nearbyint(-lo * inv);
+    float zf = nearbyintf(-lo * inv);
     zf = zf < 0.0f ? 0.0f : (zf > 255.0f ? 255.0f : zf);
     const int32_t zero = int32_t(zf);
     const __m512 vinv = _mm512_set1_ps(inv);

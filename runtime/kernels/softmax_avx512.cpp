@@ -1,7 +1,7 @@
 // AVX-512 softmax row: max, exp and sum, normalise (three passes over an L1-resident row).
 #include "vmath_avx512.h"  // first: it sets the diagnostics for the intrinsics
 
-#include <cmath>
+#include <math.h>
 
 #include "vmath_kernels.h"
 

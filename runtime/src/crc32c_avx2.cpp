@@ -5,8 +5,8 @@
 // software (once per 3*L-byte block, so its cost is negligible).
 #include <nmmintrin.h>
 
-#include <cstdint>
-#include <cstring>
+#include <stdint.h>
+#include <string.h>
 
 namespace ffvo {
 namespace {
@@ -38,7 +38,7 @@ uint32_t x_pow_bytes(uint64_t n) {
 
 uint64_t load64(const uint8_t* p) {
   uint64_t v;
-  std::memcpy(&v, p, 8);
+  memcpy(&v, p, 8);
   return v;
 }
 

@@ -112,6 +112,8 @@ struct ThreadPool::Impl {
   }
 };
 
+int ThreadPool::n_threads() const { return n_threads_; }
+
 ThreadPool::ThreadPool(int n_threads) : impl_(new Impl), n_threads_(n_threads > 0 ? n_threads : affinity_count()) {
   for (int i = 1; i < n_threads_; ++i) impl_->workers.emplace_back([this, i] { impl_->worker(i); });
 }

@@ -41,5 +41,7 @@ if [ "$what" = all ] || [ "$what" = tsan ]; then
   done
   echo "== TSan test_quant"
   build-tsan/tests/test_quant
+  # ctest does not run in this build; the per-ISA symbol guard (issue 15 §0) does, here too.
+  bash tests/lint/check_isa_symbols.sh build-tsan/runtime/libffvo_runtime.a
 fi
 echo "sanitizers: no findings"

@@ -16,6 +16,7 @@ struct QuantizedRows {
   int64_t m = 0, k = 0, k_padded = 0, ld = 0;
 };
 
-inline int64_t quant_k_padded(int64_t k) { return (k + 3) & ~int64_t(3); }
+// static: per-ISA kernel files use it too (runtime/kernels/isa_local.h).
+static inline int64_t quant_k_padded(int64_t k) { return (k + 3) & ~int64_t(3); }
 
 }  // namespace ffvo

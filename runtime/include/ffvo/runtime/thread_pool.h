@@ -18,7 +18,8 @@ class ThreadPool {
   ThreadPool(const ThreadPool&) = delete;
   ThreadPool& operator=(const ThreadPool&) = delete;
 
-  int n_threads() const { return n_threads_; }
+  // Out of line: per-ISA kernel files call it (runtime/kernels/isa_local.h).
+  int n_threads() const;
 
   // Runs fn(ctx, task, thread) for task in [0, n_tasks); thread in [0, n_threads()).
   // The calling thread takes part. Returns when all tasks are done. Not re-entrant.
