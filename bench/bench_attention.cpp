@@ -1,7 +1,8 @@
 // Flash-attention benchmark: ffvo::attention() at head_dim 64, f32 and bf16, against the
-// register-loop peak of the arithmetic each uses (FMA for f32; vdpbf16ps, or TDPBF16PS where the
-// bf16 kernel runs on AMX tiles) measured in the same process right before each block (the host
-// is shared; % of peak is the figure that survives the noise). Also LayerNorm -> per-token
+// register-loop peak of the arithmetic each kernel uses (ffvo/runtime/peak.h, picked from the
+// kernel's name: FMA ymm / zmm or NEON fmla for f32; vdpbf16ps, or TDPBF16PS where the bf16
+// kernel runs on AMX tiles) measured in the same process right before each block (the host is
+// shared; % of peak is the figure that survives the noise). Also LayerNorm -> per-token
 // quantize in GB/s.
 //
 //   bench_attention [--threads 1,2] [--reps 3] [--n 8192] [--heads 1] [--ld 3072] [--only f32|bf16]
@@ -68,10 +69,11 @@ Timing time_call(F&& fn, double min_seconds) {
 
 // Single-thread peak in G(FL)OP per CPU-second.
 double peak_per_cpu_second(PeakKind k) {
+  if (!peak_available(k)) return 0;
   int64_t iters = 1 << 16;
   for (;;) {
     const double c0 = cpu_now_s();
-    const double ops = peak_run_once(k, iters);
+    const double ops = run_peak_loop(k, iters);
     const double dc = cpu_now_s() - c0;
     if (dc > 0.1) return ops / dc * 1e-9;
     iters *= 2;
@@ -101,10 +103,6 @@ int main(int argc, char** argv) {
   const int hd = 64;
   if (ld < 3 * heads * hd) ld = 3 * heads * hd;
   const bool have_bf16 = detected_isa() >= Isa::Bf16;
-  if (detected_isa() < Isa::Avx512) {
-    std::fprintf(stderr, "bench_attention: needs AVX-512 for the peak loops\n");
-    return 1;
-  }
   std::printf("cpu: %s; isa %s; f32 kernel %s; bf16 kernel %s\n", cpu_features().brand.c_str(),
               isa_name(active_isa()), attention_kernel_name(AttnPrecision::F32),
               attention_kernel_name(AttnPrecision::BF16));
@@ -141,10 +139,7 @@ int main(int argc, char** argv) {
       if (!only.empty() && only != (p == AttnPrecision::F32 ? "f32" : "bf16")) continue;
       a.precision = p;
       // Each kernel against the peak of the instruction it computes with.
-      const bool amx = std::string(attention_kernel_name(p)) == "flash_bf16_amx";
-      const PeakKind pk = p == AttnPrecision::F32 ? PeakKind::Fma32
-                          : amx                   ? PeakKind::AmxBf16
-                                                  : PeakKind::Bf16;
+      const PeakKind pk = peak_for_attention(p);
       std::vector<double> gf, gc, peaks, cpeaks;
       for (int r = 0; r < reps; ++r) {  // peak and kernel interleaved, rep by rep
         peaks.push_back(measure_peak(pk, t, 0.2));
@@ -154,8 +149,8 @@ int main(int argc, char** argv) {
         gc.push_back(flops / tm.cpu * 1e-9);
       }
       const Stats g = stats_of(gf), c = stats_of(gc), pw = stats_of(peaks), pc = stats_of(cpeaks);
-      std::printf("| attention %s (%s) %lldx%lld hd64 heads %d | %d | %.1f | %.1f | %.1f | %.1f %% | %.1f | %.1f | %.1f %% |\n",
-                  p == AttnPrecision::F32 ? "f32" : "bf16", attention_kernel_name(p),
+      std::printf("| attention %s (%s, peak %s) %lldx%lld hd64 heads %d | %d | %.1f | %.1f | %.1f | %.1f %% | %.1f | %.1f | %.1f %% |\n",
+                  p == AttnPrecision::F32 ? "f32" : "bf16", attention_kernel_name(p), peak_kind_name(pk),
                   (long long)n, (long long)n, heads, t,
                   g.min, g.median, pw.median, 100.0 * g.median / pw.median, c.median, pc.median,
                   100.0 * c.median / pc.median);

@@ -1,13 +1,16 @@
 // GEMM benchmark: ffvo linear() against oneDNN matmul and OpenBLAS sgemm, interleaved A/B in
-// one process, with the FMA / VNNI / BF16 register-loop peak measured in the same process
-// around every block (the host is shared, so absolute numbers move; % of peak is the figure).
+// one process, with the register-loop peak of the instruction family each ffvo kernel computes
+// with (ffvo/runtime/peak.h: FMA ymm / zmm, vpmaddubsw or vpmaddwd, VNNI, BF16, AMX, NEON ...)
+// measured in the same process around every call (the host is shared, so absolute numbers
+// move; % of peak is the figure). oneDNN and OpenBLAS rows are scored against the peak of
+// ffvo's default kernel for the type.
 //
 //   bench_gemm [--threads 1,2] [--reps 3] [--seconds 0.3] [--types f32,bf16,int8]
 //              [--shapes 412x3072x1024,...]
 //
 // Output: one markdown table row per (shape, threads, type, implementation) with min and
-// median G(FL)OP/s over the repetitions, and the median over repetitions of (rate / the peak
-// measured immediately before and after that repetition).
+// median G(FL)OP/s over the repetitions, the median over repetitions of (rate / the peak
+// measured immediately before and after that repetition), and which peak loop that was.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -53,17 +56,17 @@ std::vector<std::string> split(const std::string& s, char sep) {
 
 enum class Type { F32, Bf16, Int8 };
 const char* type_name(Type t) { return t == Type::F32 ? "f32" : t == Type::Bf16 ? "bf16" : "int8"; }
-PeakKind peak_kind(Type t) {
-  return t == Type::F32 ? PeakKind::Fma32 : t == Type::Bf16 ? PeakKind::Bf16 : PeakKind::Vnni8;
-}
 
-// One implementation under test: a name and a call that runs the whole GEMM once.
+// One implementation under test: a name, the peak loop it is scored against, and a call that
+// runs the whole GEMM once.
 struct Impl {
-  Impl(std::string n, std::function<void()> f) : name(std::move(n)), run(std::move(f)) {}
+  Impl(std::string n, PeakKind k, std::function<void()> f) : name(std::move(n)), peak(k), run(std::move(f)) {}
   std::string name;
+  PeakKind peak;
   std::function<void()> run;
   std::vector<double> seconds;
-  std::vector<double> of_peak;  // rate / the peak measured just before it, per repetition
+  std::vector<double> of_peak;  // rate / the peak measured around it, per repetition
+  std::vector<double> peaks;    // that peak, per repetition
 };
 
 #if FFVO_HAVE_DNNL
@@ -140,18 +143,19 @@ void bench_block(Type type, const Shape& s, ThreadPool* pool, int threads, int r
     // The VNNI kernel, then AMX (the default where the CPU has it) on the same packed weights;
     // each closure sets its own path, so the order of runs does not matter.
     set_amx_enabled(false);
-    impls.push_back({std::string("ffvo ") + gemm_kernel_name(wt), [&] {
+    impls.push_back({std::string("ffvo ") + gemm_kernel_name(wt), peak_for_gemm(packed), [&] {
                        set_amx_enabled(false);
                        linear_q(rows, packed, c.data(), s.n, Epilogue{}, pool);
                      }});
     const bool amx = set_amx_enabled(true);
+    const PeakKind default_peak = peak_for_gemm(packed);
     if (amx) {
-      impls.push_back({std::string("ffvo ") + gemm_kernel_name(wt), [&] {
+      impls.push_back({std::string("ffvo ") + gemm_kernel_name(wt), default_peak, [&] {
                          set_amx_enabled(true);
                          linear_q(rows, packed, c.data(), s.n, Epilogue{}, pool);
                        }});
     }
-    impls.push_back({std::string("ffvo linear() incl. quantize") + (amx ? " (amx)" : ""), [&] {
+    impls.push_back({std::string("ffvo linear() incl. quantize") + (amx ? " (amx)" : ""), default_peak, [&] {
                        set_amx_enabled(true);  // the default path
                        linear(a.data(), s.k, s.m, packed, c.data(), s.n, Epilogue{}, pool);
                      }});
@@ -159,16 +163,18 @@ void bench_block(Type type, const Shape& s, ThreadPool* pool, int threads, int r
     // Both BF16 paths on the same packed weights: vdpbf16ps, and widened weights with FMA.
     for (Bf16Path path : {Bf16Path::Dot, Bf16Path::Widen}) {
       set_bf16_path(path);
-      impls.push_back({std::string("ffvo ") + gemm_kernel_name(wt), [&, path] {
+      impls.push_back({std::string("ffvo ") + gemm_kernel_name(wt), peak_for_gemm(packed), [&, path] {
                          set_bf16_path(path);
                          linear(a.data(), s.k, s.m, packed, c.data(), s.n, Epilogue{}, pool);
                        }});
     }
     set_bf16_path(Bf16Path::Auto);
   } else {
-    impls.push_back({std::string("ffvo ") + gemm_kernel_name(wt),
+    impls.push_back({std::string("ffvo ") + gemm_kernel_name(wt), peak_for_gemm(packed),
                      [&] { linear(a.data(), s.k, s.m, packed, c.data(), s.n, Epilogue{}, pool); }});
   }
+  // The reference libraries: against the peak of ffvo's default kernel for this type.
+  [[maybe_unused]] const PeakKind lib_peak = peak_for_gemm(packed);
 #if FFVO_HAVE_DNNL
   std::unique_ptr<DnnlGemm> dnnl_gemm;
   try {
@@ -183,14 +189,14 @@ void bench_block(Type type, const Shape& s, ThreadPool* pool, int threads, int r
       asrc = qdense.data();
     }
     dnnl_gemm.reset(new DnnlGemm(type, s, asrc, wsrc));
-    impls.push_back({"oneDNN " + dnnl_gemm->impl, [&] { dnnl_gemm->run(); }});
+    impls.push_back({"oneDNN " + dnnl_gemm->impl, lib_peak, [&] { dnnl_gemm->run(); }});
   } catch (const std::exception& e) {
     std::printf("<!-- oneDNN %s unavailable: %s -->\n", type_name(type), e.what());
   }
 #endif
 #if FFVO_HAVE_BLAS
   if (type == Type::F32) {
-    impls.push_back({std::string("OpenBLAS sgemm (") + openblas_core_name() + ")", [&] {
+    impls.push_back({std::string("OpenBLAS sgemm (") + openblas_core_name() + ")", lib_peak, [&] {
                        cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, int(s.m), int(s.n), int(s.k), 1.0f,
                                    a.data(), int(s.k), w32.data(), int(s.k), 0.0f, c.data(), int(s.n));
                      }});
@@ -200,23 +206,21 @@ void bench_block(Type type, const Shape& s, ThreadPool* pool, int threads, int r
   // host's share of the core changes within seconds; each call is scored against the mean of
   // its two neighbouring peaks.
   const double ops = 2.0 * double(s.m) * double(s.n) * double(s.k);
-  std::vector<double> peaks;
   for (int r = 0; r < reps; ++r)
     for (Impl& im : impls) {
-      const double before = measure_peak(peak_kind(type), threads, 0.05);
+      const double before = measure_peak(im.peak, threads, 0.05);
       const double t = time_per_call(im.run, seconds);
-      const double pk = 0.5 * (before + measure_peak(peak_kind(type), threads, 0.05));
-      peaks.push_back(pk);
+      const double pk = 0.5 * (before + measure_peak(im.peak, threads, 0.05));
+      im.peaks.push_back(pk);
       im.seconds.push_back(t);
       im.of_peak.push_back(ops / t * 1e-9 / pk);
     }
-  const Stats ps = stats_of(peaks);
   for (const Impl& im : impls) {
-    const Stats st = stats_of(im.seconds), pct = stats_of(im.of_peak);
+    const Stats st = stats_of(im.seconds), pct = stats_of(im.of_peak), ps = stats_of(im.peaks);
     const double best = ops / st.min * 1e-9, med = ops / st.median * 1e-9;
-    std::printf("| %lldx%lldx%lld | %d | %s | %s | %.0f / %.0f | %.0f %% | %.0f |\n", (long long)s.m,
+    std::printf("| %lldx%lldx%lld | %d | %s | %s | %.0f / %.0f | %.0f %% | %.0f | %s |\n", (long long)s.m,
                 (long long)s.n, (long long)s.k, threads, type_name(type), im.name.c_str(), best, med,
-                100.0 * pct.median, ps.median);
+                100.0 * pct.median, ps.median, peak_kind_name(im.peak));
     std::fflush(stdout);
   }
 }
@@ -254,15 +258,10 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (detected_isa() < Isa::Bf16) {
-    std::fprintf(stderr, "bench_gemm: the peak loops need AVX512-VNNI and AVX512-BF16 (detected %s)\n",
-                 isa_name(detected_isa()));
-    return 1;
-  }
   std::printf("# bench_gemm: cpu %s, isa %s, reps %d, >= %.2f s per repetition\n", cpu_features().brand.c_str(),
               isa_name(active_isa()), reps, seconds);
-  std::printf("| M×N×K | threads | type | implementation | min / median G(FL)OP/s | median %% of peak | median peak |\n");
-  std::printf("|---|---|---|---|---|---|---|\n");
+  std::printf("| M×N×K | threads | type | implementation | min / median G(FL)OP/s | median %% of peak | median peak | peak loop |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
   for (int th : threads) {
     ThreadPool pool(th);
     set_library_threads(th);

@@ -1,9 +1,10 @@
 // Model benchmark: per-chunk and per-frame time and peak RSS of one blob on T synthetic frames.
 //   bench_model --blob MODEL.ffvo --frames 8 [--size 518x154] [--threads N] [--repeat 1]
 // One (blob, T) per process, so the reported peak RSS belongs to that configuration alone.
-// The cores are shared (spec/runtime.md 0.8/0.12): the register-only peak loop of the dominant
-// compute type (VNNI for int8, vdpbf16ps for bf16, FMA for f32) runs right before and after
-// the timed chunk on the same threads, and the result is also given as % of that peak.
+// The cores are shared (spec/runtime.md 0.8/0.12): the register-only peak loop of the
+// instruction family the blob's GEMM layers run on this CPU (ffvo/runtime/peak.h: e.g. VNNI,
+// AMX or vpmaddubsw for int8, vdpbf16ps or FMA for bf16, FMA for f32) runs right before and
+// after the timed chunk on the same threads, and the result is also given as % of that peak.
 // FLOPs follow spec/pi3.md 10 (2 x multiply-adds of every GEMM and attention product).
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -13,9 +14,11 @@
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include "ffvo/model/model.h"
 #include "ffvo/model/sensitivity.h"
+#include "ffvo/model/weights.h"
 #include "ffvo/runtime/attention.h"
 #include "ffvo/runtime/cpu.h"
 #include "ffvo/runtime/error.h"
@@ -90,6 +93,22 @@ Flops count_flops(const ModelConfig& c, bool camera, int t, int height, int widt
   return f;
 }
 
+// The weight type of a blob's precision, and the peak of the kernel its GEMM layers of that type
+// run (a layer, so that an S8 layer's own kernel choice counts), else of the type's kernel.
+WeightType precision_weight_type(const std::string& prec) {
+  return prec == "int8" ? WeightType::S8 : prec == "bf16" ? WeightType::BF16
+         : prec == "f16" ? WeightType::F16 : WeightType::F32;
+}
+
+ffvo_bench::PeakKind model_peak(const ModelWeights& w) {
+  const WeightType t = precision_weight_type(w.precision());
+  for (const std::vector<BlockWeights>* blocks : {&w.pi3().encoder, &w.pi3().decoder})
+    for (const BlockWeights& b : *blocks)
+      for (const Linear* l : {&b.qkv, &b.proj, &b.fc1, &b.fc2})
+        if (!l->w.empty() && l->w.type() == t) return ffvo_bench::peak_for_gemm(l->w);
+  return ffvo_bench::peak_for_gemm(t);
+}
+
 const char* arg(int argc, char** argv, const char* name, const char* def) {
   for (int i = 1; i + 1 < argc; ++i)
     if (std::strcmp(argv[i], name) == 0) return argv[i + 1];
@@ -101,15 +120,19 @@ const char* arg(int argc, char** argv, const char* name, const char* def) {
 int main(int argc, char** argv) {
   try {
     // --peak-only KIND: just the register-only peak loop (to bracket another program's run,
-    // e.g. the PyTorch reference, on the same cores).
+    // e.g. the PyTorch reference, on the same cores). KIND: a peak loop's name
+    // (ffvo::peak_kind_name, e.g. avx2_fma_f32), or vnni / int8, bf16, fma32 / f32: the loop of
+    // this CPU's kernel for that precision.
     const std::string peak_only = arg(argc, argv, "--peak-only", "");
     if (!peak_only.empty()) {
       const int th = std::atoi(arg(argc, argv, "--threads", "2"));
-      ffvo_bench::PeakKind k = peak_only == "vnni"   ? ffvo_bench::PeakKind::Vnni8
-                               : peak_only == "bf16" ? ffvo_bench::PeakKind::Bf16
-                                                     : ffvo_bench::PeakKind::Fma32;
-      std::printf("in_process_peak_%s_gops=%.0f threads=%d\n", peak_only.c_str(),
-                  ffvo_bench::measure_peak(k, th, 1.0), th);
+      ffvo_bench::PeakKind k;
+      if (!ffvo::parse_peak_kind(peak_only.c_str(), &k))
+        k = ffvo_bench::peak_for_gemm(peak_only == "vnni" || peak_only == "int8" ? WeightType::S8
+                                      : peak_only == "bf16"                      ? WeightType::BF16
+                                                                                 : WeightType::F32);
+      std::printf("in_process_peak_%s_gops=%.0f threads=%d kind=%s\n", peak_only.c_str(),
+                  ffvo_bench::measure_peak(k, th, 1.0), th, ffvo_bench::peak_kind_name(k));
       return 0;
     }
     const std::string blob = arg(argc, argv, "--blob", "");
@@ -147,12 +170,9 @@ int main(int argc, char** argv) {
                 net.attention_precision() == AttnPrecision::BF16 ? "bf16" : "f32",
                 isa_name(active_isa()), gemm_kernel_name(WeightType::S8),
                 attention_kernel_name(net.attention_precision()));
-    const std::string prec = net.weights().precision();
-    const ffvo_bench::PeakKind pk = prec == "int8"   ? ffvo_bench::PeakKind::Vnni8
-                                    : prec == "f32" ? ffvo_bench::PeakKind::Fma32
-                                                    : ffvo_bench::PeakKind::Bf16;
+    const ffvo_bench::PeakKind pk = model_peak(net.weights());
     const int threads = mo.threads > 0 ? mo.threads : ThreadPool::global().n_threads();
-    const bool have_peak = active_isa() >= Isa::Bf16;
+    const bool have_peak = ffvo_bench::peak_available(pk);
     const double peak_before = have_peak ? ffvo_bench::measure_peak(pk, threads) : 0;
     double best = 1e30, best_cpu = 0;
     StageTimes bt;
@@ -172,7 +192,7 @@ int main(int argc, char** argv) {
     }
     const double peak_after = have_peak ? ffvo_bench::measure_peak(pk, threads) : 0;
     const double peak = 0.5 * (peak_before + peak_after);
-    const char* pk_name = pk == ffvo_bench::PeakKind::Vnni8 ? "vnni" : pk == ffvo_bench::PeakKind::Fma32 ? "fma32" : "bf16";
+    const char* pk_name = ffvo_bench::peak_kind_name(pk);
     std::printf("T=%d size=%dx%d threads=%d load_s=%.2f chunk_s=%.2f per_frame_s=%.3f cpu_s=%.1f "
                 "encoder_s=%.2f decoder_s=%.2f heads_s=%.2f pose_s=%.2f tflop=%.2f "
                 "(global-attn %.2f) gflops=%.0f rss_after_load_mib=%.0f peak_rss_mib=%.0f "

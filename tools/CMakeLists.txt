@@ -30,8 +30,6 @@ endif()
 # self-registering objects are never dropped by the linker.
 add_executable(ffvo ffvo/main.cpp ${FFVO_CLI_CMDS})
 target_link_libraries(ffvo PRIVATE ffvo_cli ffvo_model ffvo_quant ffvo_runtime)
-# `ffvo bench` runs the bench/ peak loops, which load AMX tiles with runtime/kernels/amx_tiles.h.
-target_include_directories(ffvo PRIVATE ${CMAKE_SOURCE_DIR}/runtime/kernels)
 if(NOT FFVO_RUNTIME_ONLY)
   target_link_libraries(ffvo PRIVATE ffvo_synth ffvo_postopt ffvo_map ffvo_viewer ${OpenCV_LIBS})
   target_compile_definitions(ffvo PRIVATE FFVO_FULL_BUILD=1)

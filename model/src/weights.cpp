@@ -61,6 +61,17 @@ void check_entry(const Blob& blob, const BlobTensor& t, const ExpectedTensor& e)
   }
 }
 
+// Which S8 layers may be narrowed (runtime gemm.h: narrow_s8_weights) where the CPU prefers
+// it: the backbone (encoder, decoder) and the dense point / confidence heads, which hold
+// nearly all of the network's int8 FLOPs. The pose-producing heads (π³'s camera decoder, the
+// FFVO pose decoder) keep full-range weights and take the exact int16-widening kernel: on the
+// shipped model, narrowing them too multiplied the int8 pose error against f32 by 2.4
+// (FFVO rotation 0.076 -> 0.186 deg, π³-head translation 3x), while narrowing only the rest
+// left it unchanged (0.065 deg; docs/perf_gemm.md "Narrow int8 weights").
+bool narrowing_allowed(const std::string& layer) {
+  return layer.rfind("pose_decoder.", 0) != 0 && layer.rfind("camera_decoder.", 0) != 0;
+}
+
 class Binder {
  public:
   Binder(const Blob& blob, ThreadPool* pool, WeightSummary* sum)
@@ -93,6 +104,14 @@ class Binder {
       l.w = view_packed_linear(wt, n, k, w.data, w.size, w.layout,
                                blob_.path() + ": tensor " + w.name);
       ++sum_->packed_views;
+    }
+    // Where the fast int8 instruction saturates on full-range weights (x86 without AVX-512),
+    // a narrowed copy runs the vpmaddubsw kernel exactly (runtime gemm.h: narrow_s8_weights).
+    if (wt == WeightType::S8 && !l.w.s8_narrow() && s8_narrow_preferred() &&
+        narrowing_allowed(p)) {
+      l.w = narrow_s8_weights(l.w, pool_);
+      blob_.release(w);  // the view's mapped pages are no longer read
+      ++sum_->narrowed_s8;
     }
     sum_->linear_bytes[int(wt)] += l.w.bytes();
     ++sum_->n_linear[int(wt)];

@@ -69,6 +69,8 @@ struct GemmKernel {
 // file was not built (non-x86).
 bool gemm_kernels_generic(WeightType t, GemmKernel* out);
 bool gemm_kernels_avx2(WeightType t, GemmKernel* out);
+// S8 layers with narrow weights (PackedLinear::s8_narrow) at the AVX2 level: vpmaddubsw.
+bool gemm_kernel_u8s8_narrow_avx2(GemmKernel* out);
 bool gemm_kernels_avx512(WeightType t, GemmKernel* out);
 bool gemm_kernels_vnni(WeightType t, GemmKernel* out);
 bool gemm_kernels_bf16(WeightType t, GemmKernel* out);
@@ -77,6 +79,8 @@ bool gemm_kernel_u8s8_amx(GemmKernel* out);     // false when AMX is absent or n
 
 void quant_rows_generic(const float* x, int64_t ld, int64_t m0, int64_t m1, int64_t k,
                         const QuantizedRows* out);
+void quant_rows_avx2(const float* x, int64_t ld, int64_t m0, int64_t m1, int64_t k,
+                     const QuantizedRows* out);
 void quant_rows_avx512(const float* x, int64_t ld, int64_t m0, int64_t m1, int64_t k,
                        const QuantizedRows* out);
 void to_bf16_rows_bf16(const float* x, int64_t ld, int64_t m0, int64_t m1, int64_t k,

@@ -31,6 +31,21 @@ struct RowKernels {
 extern const RowKernels kRowKernelsGeneric;
 
 #if defined(__x86_64__) || defined(_M_X64)
+// AVX2 + FMA rows (ln_avx2.cpp, gelu_avx2.cpp, softmax_avx2.cpp); the table is assembled in
+// runtime/src/ops_dispatch.cpp.
+void layer_norm_avx2(const float* x, float* y, int64_t n, const float* gamma, const float* beta,
+                     float eps);
+void quantize_avx2(const float* x, int64_t n, int64_t k_padded, uint8_t* q, float* scale,
+                   int32_t* zero);
+void layer_norm_quantize_avx2(const float* x, int64_t n, int64_t k_padded, const float* gamma,
+                              const float* beta, float eps, float* tmp, uint8_t* q, float* scale,
+                              int32_t* zero);
+void gelu_avx2(float* x, int64_t n);
+void relu_avx2(float* x, int64_t n);
+void softmax_avx2(float* x, int64_t n);
+void add_scaled_avx2(float* y, const float* x, int64_t n, const float* gamma);
+void add_avx2(const float* a, const float* b, float* y, int64_t n);
+
 // AVX-512 rows (ln_avx512.cpp, gelu_avx512.cpp, softmax_avx512.cpp); the table is assembled in
 // runtime/src/ops_dispatch.cpp.
 void layer_norm_avx512(const float* x, float* y, int64_t n, const float* gamma, const float* beta,

@@ -44,7 +44,10 @@ bool bf16_dot_wanted() {
 }
 #endif
 
-GemmKernel select_kernel(WeightType t) {
+// s8_narrow: the S8 layer's weights fit 7 bits (PackedLinear::s8_narrow), so the AVX2 level can
+// use vpmaddubsw without saturation.
+GemmKernel select_kernel(WeightType t, bool s8_narrow = false) {
+  (void)s8_narrow;  // x86 only
   const Isa isa = active_isa();
   GemmKernel k;
   bool found = false;
@@ -54,6 +57,8 @@ GemmKernel select_kernel(WeightType t) {
     found = gemm_kernels_bf16(t, &k);
   if (!found && isa >= Isa::Vnni) found = gemm_kernels_vnni(t, &k);
   if (!found && isa >= Isa::Avx512) found = gemm_kernels_avx512(t, &k);
+  if (!found && isa >= Isa::Avx2 && t == WeightType::S8 && s8_narrow)
+    found = gemm_kernel_u8s8_narrow_avx2(&k);
   if (!found && isa >= Isa::Avx2) found = gemm_kernels_avx2(t, &k);
 #endif
 #if defined(__aarch64__)
@@ -79,6 +84,7 @@ GemmKernel select_kernel(WeightType t) {
 QuantRowsFn select_quant() {
 #if defined(__x86_64__)
   if (active_isa() >= Isa::Avx512) return quant_rows_avx512;
+  if (active_isa() >= Isa::Avx2) return quant_rows_avx2;
 #endif
   return quant_rows_generic;
 }
@@ -147,7 +153,7 @@ void run_q(const QuantizedRows& a, const PackedLinear& w, GemmArgs g, ThreadPool
   if (a.k_padded != quant_k_padded(a.k) || a.ld < a.k_padded || (a.m > 0 && (!a.q || !a.scale || !a.zero)))
     throw Error("linear_q: malformed QuantizedRows (k_padded, ld or null buffers)");
   if (a.m == 0) return;
-  const GemmKernel k = select_kernel(WeightType::S8);
+  const GemmKernel k = select_kernel(WeightType::S8, w.s8_narrow());
   g.a_kind = AKind::U8;
   g.a = a.q;
   g.lda = a.ld;
@@ -240,6 +246,24 @@ void linear_q_s32(const QuantizedRows& a, const PackedLinear& w, int32_t* acc, i
 }
 
 const char* gemm_kernel_name(WeightType t) { return select_kernel(t).name; }
+
+const char* gemm_kernel_name(const PackedLinear& w) {
+  return select_kernel(w.type(), w.type() == WeightType::S8 && w.s8_narrow()).name;
+}
+
+bool s8_narrow_preferred() {
+  static const int forced = [] {
+    const char* s = std::getenv("FFVO_INT8_NARROW");
+    if (!s || !*s || std::string(s) == "auto") return -1;
+    return *s == '0' ? 0 : 1;
+  }();
+  if (forced >= 0) return forced == 1;
+#if defined(__x86_64__)
+  return active_isa() == Isa::Avx2;
+#else
+  return false;
+#endif
+}
 
 void set_bf16_path(Bf16Path p) { g_bf16_path.store(int(p), std::memory_order_relaxed); }
 

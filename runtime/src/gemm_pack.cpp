@@ -98,6 +98,36 @@ void pack_panel(WeightType t, const void* w, int64_t n, int64_t k, const float* 
   }
 }
 
+// Max |q| of each of a packed S8 panel's 64 columns.
+void panel_col_maxabs(const uint8_t* pan, int64_t k, int32_t* maxabs) {
+  const int8_t* wd = reinterpret_cast<const int8_t*>(pan + kS8WeightOff);
+  for (int j = 0; j < kPanelN; ++j) maxabs[j] = 0;
+  const int64_t groups = k_pad4(k) / 4;
+  for (int64_t q = 0; q < groups; ++q) {
+    const int8_t* g = wd + q * kPanelN * 4;
+    for (int j = 0; j < kPanelN; ++j) {
+      for (int i = 0; i < 4; ++i) {
+        const int32_t v = g[j * 4 + i] < 0 ? -int32_t(g[j * 4 + i]) : int32_t(g[j * 4 + i]);
+        if (v > maxabs[j]) maxabs[j] = v;
+      }
+    }
+  }
+}
+
+constexpr int32_t kNarrowMax = 64;  // 2 · 255 · 64 = 32640 <= INT16_MAX
+
+bool s8_panels_narrow(const uint8_t* data, int64_t panels, size_t panel_bytes, int64_t k) {
+  for (int64_t p = 0; p < panels; ++p) {
+    // Whole-panel OR of |q| > 64 bytes first (fast, vectorisable), columns only to confirm.
+    const int8_t* wd = reinterpret_cast<const int8_t*>(data + size_t(p) * panel_bytes + kS8WeightOff);
+    const int64_t bytes = k_pad4(k) * kPanelN;
+    int wide = 0;
+    for (int64_t i = 0; i < bytes; ++i) wide |= (wd[i] > kNarrowMax) | (wd[i] < -kNarrowMax);
+    if (wide) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 size_t packed_linear_bytes(WeightType t, int64_t n, int64_t k) {
@@ -140,6 +170,7 @@ PackedLinear pack_linear(WeightType t, const void* w, int64_t n, int64_t k, cons
   out.panel_bytes_ = panel_bytes_for(t, k);
   out.bytes_ = bytes;
   out.data_ = out.owner_.get();
+  if (t == WeightType::S8) out.s8_narrow_ = s8_panels_narrow(out.data_, out.n_panels(), out.panel_bytes_, k);
   return out;
 }
 
@@ -164,6 +195,51 @@ PackedLinear view_packed_linear(WeightType t, int64_t n, int64_t k, const void* 
   out.panel_bytes_ = panel_bytes_for(t, k);
   out.bytes_ = bytes;
   out.data_ = static_cast<const uint8_t*>(data);
+  if (t == WeightType::S8) out.s8_narrow_ = s8_panels_narrow(out.data_, out.n_panels(), out.panel_bytes_, k);
+  return out;
+}
+
+PackedLinear narrow_s8_weights(const PackedLinear& w, ThreadPool* pool) {
+  if (w.empty() || w.type() != WeightType::S8)
+    throw Error("narrow_s8_weights: the layer is not a packed s8 layer");
+  void* mem = std::aligned_alloc(kPackAlign, (w.bytes() + kPackAlign - 1) / kPackAlign * kPackAlign);
+  if (!mem) throw Error("narrow_s8_weights: cannot allocate " + std::to_string(w.bytes()) + " bytes");
+  PackedLinear out;
+  out.owner_.reset(static_cast<uint8_t*>(mem));
+  out.type_ = w.type_;
+  out.n_ = w.n_;
+  out.k_ = w.k_;
+  out.panel_bytes_ = w.panel_bytes_;
+  out.bytes_ = w.bytes_;
+  out.data_ = out.owner_.get();
+  out.s8_narrow_ = true;
+  std::memcpy(out.owner_.get(), w.data(), w.bytes());
+  if (w.s8_narrow()) return out;
+  const int64_t k = w.k(), groups = k_pad4(k) / 4;
+  parallel_for(pool, w.n_panels(), [&](int64_t p, int) {
+    uint8_t* pan = out.owner_.get() + size_t(p) * out.panel_bytes_;
+    int32_t maxabs[kPanelN];
+    panel_col_maxabs(pan, k, maxabs);
+    int32_t* colsum = reinterpret_cast<int32_t*>(pan + kS8ColsumOff);
+    float* sc = reinterpret_cast<float*>(pan + kS8ScaleOff);
+    int8_t* wd = reinterpret_cast<int8_t*>(pan + kS8WeightOff);
+    for (int j = 0; j < kPanelN; ++j) {
+      if (maxabs[j] <= kNarrowMax) continue;
+      int32_t s = 0;
+      for (int64_t q = 0; q < groups; ++q) {
+        for (int i = 0; i < 4; ++i) {
+          int8_t& v = wd[q * kPanelN * 4 + j * 4 + i];
+          // rint(v / 2), half to even: |v| <= 128 gives |v'| <= 64.
+          const int32_t h = v >> 1;  // floor(v / 2)
+          const int32_t r = (v & 1) ? (h & 1 ? h + 1 : h) : h;
+          v = int8_t(r);
+          s += r;
+        }
+      }
+      colsum[j] = s;
+      sc[j] *= 2.0f;
+    }
+  });
   return out;
 }
 

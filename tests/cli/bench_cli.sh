@@ -42,13 +42,16 @@ def check(path, prec, frames, iters, threads, peak_kind, peak_measured):
     layers = j["gemm_layers"]
     assert (layers["s8"] > 0) == (prec == "int8"), layers
     pk = j["gemm_peak"]
-    assert pk["kind"] == peak_kind, pk
+    assert pk["kind"] in peak_kind, pk
     if peak_measured:
         assert pk["gops"] is None or (pk["gops"] > 0 and pk["gops_before"] > 0 and pk["gops_after"] > 0), pk
     else:
         assert pk["gops"] is None, pk
-check(sys.argv[1], "int8", 3, 3, 1, "vnni_u8s8", True)
-check(sys.argv[2], "f32", 2, 2, 2, "none", False)
+# The int8 peak is the loop of the kernel family this CPU runs (peak.h: peak_for_gemm).
+INT8_PEAKS = {"amx_int8", "avx512_vnni_u8s8", "avx512_s16", "avx2_u8s8", "avx2_s16", "sse2_f32",
+              "neon_sdot", "neon_s8", "neon_fma_f32"}
+check(sys.argv[1], "int8", 3, 3, 1, INT8_PEAKS, True)
+check(sys.argv[2], "f32", 2, 2, 2, {"none"}, False)
 PY
 
 # Text output.

@@ -4,6 +4,7 @@
 // independence, and int8 inputs that would saturate an int16 pair sum.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -278,6 +279,97 @@ TEST(Gemm, Int8SaturationProneInputsStayExact) {
     std::vector<float> c(size_t(m * n));
     linear_q(qb.rows, P, c.data(), n, Epilogue{}, nullptr);
     for (float v : c) ASSERT_EQ(v, float(255 * wv * k));
+  }
+}
+
+// The narrowing rule of gemm.h (narrow_s8_weights), written out independently: columns whose
+// max |q| exceeds 64 become rint(q / 2) (half to even) with twice the scale.
+Layer narrowed_reference(const Layer& L) {
+  Layer N;
+  N.type = L.type;
+  N.n = L.n;
+  N.k = L.k;
+  N.w_s8 = L.w_s8;
+  N.w_eff = L.w_eff;
+  N.scale = L.scale;
+  N.bias = L.bias;
+  for (int64_t j = 0; j < L.n; ++j) {
+    int maxabs = 0;
+    for (int64_t k = 0; k < L.k; ++k) maxabs = std::max(maxabs, std::abs(int(L.w_s8[size_t(j * L.k + k)])));
+    if (maxabs <= 64) continue;
+    N.scale[size_t(j)] = L.scale[size_t(j)] * 2.0f;
+    for (int64_t k = 0; k < L.k; ++k) {
+      const size_t i = size_t(j * L.k + k);
+      N.w_s8[i] = int8_t(std::nearbyint(double(L.w_s8[i]) / 2.0));  // FE_TONEAREST: half to even
+      N.w_eff[i] = float(N.w_s8[i]);
+    }
+  }
+  N.packed = narrow_s8_weights(L.packed, nullptr);
+  return N;
+}
+
+TEST(Gemm, Int8NarrowWeightsExactAndAsDocumented) {
+  uint32_t seed = 301;
+  for (const Shape& s : kShapes) {
+    const Layer L = make_layer(WeightType::S8, s.n, s.k, (seed & 1) != 0, seed);
+    const Layer N = narrowed_reference(L);
+    ASSERT_TRUE(N.packed.s8_narrow());
+    const std::string kname = gemm_kernel_name(N.packed);
+    if (active_isa() == Isa::Avx2) {
+      EXPECT_NE(kname.find("maddubs"), std::string::npos) << kname;
+      if (!L.packed.s8_narrow()) {
+        EXPECT_EQ(std::string(gemm_kernel_name(L.packed)).find("maddubs"), std::string::npos);
+      }
+    }
+    // int32 sums bit-exact against the narrowed weights.
+    const auto a = random_acts(s.m, s.k, seed + 1, -1.5f, 3.0f);
+    RowsBuf qb(s.m, s.k, 8);
+    quantize_rows(a.data(), s.k, s.m, s.k, &qb.rows, nullptr);
+    const int64_t ld = s.n + 3;
+    std::vector<int32_t> acc(size_t(s.m * ld), 0x5a5a5a5a);
+    linear_q_s32(qb.rows, N.packed, acc.data(), ld, nullptr);
+    for (int64_t i = 0; i < s.m; ++i)
+      for (int64_t j = 0; j < s.n; ++j) {
+        int64_t want = 0;
+        for (int64_t k = 0; k < s.k; ++k)
+          want += int64_t(int(qb.q[size_t(i * qb.rows.ld + k)]) - qb.zero[size_t(i)]) * N.w_s8[size_t(j * s.k + k)];
+        ASSERT_EQ(acc[size_t(i * ld + j)], want) << kname << " M=" << s.m << " N=" << s.n
+                                                 << " K=" << s.k << " at " << i << "," << j;
+      }
+    // Float outputs with scales and bias through the epilogue.
+    const int64_t ldc = s.n + 5;
+    std::vector<float> c(size_t(s.m * ldc), -7.0f);
+    linear(a.data(), s.k, s.m, N.packed, c.data(), ldc, Epilogue{}, nullptr);
+    expect_close(reference(N, a.data(), s.k, s.m, Epilogue{}), c.data(), ldc, s.m, s.n, kname.c_str());
+    for (int64_t i = 0; i < s.m; ++i)
+      for (int64_t j = s.n; j < ldc; ++j) ASSERT_EQ(c[size_t(i * ldc + j)], -7.0f) << kname;
+    ++seed;
+  }
+}
+
+TEST(Gemm, Int8NarrowDetectionAndSaturationBound) {
+  const int64_t m = 7, n = 70, k = 1027;
+  std::vector<float> scale(size_t(n), 1.0f);
+  // Every |w| <= 64 is narrow; one 65 anywhere is not.
+  std::vector<int8_t> w(size_t(n * k), int8_t(64));
+  EXPECT_TRUE(pack_linear(WeightType::S8, w.data(), n, k, scale.data(), nullptr, nullptr).s8_narrow());
+  w[size_t(69 * k + 1026)] = 65;
+  EXPECT_FALSE(pack_linear(WeightType::S8, w.data(), n, k, scale.data(), nullptr, nullptr).s8_narrow());
+  EXPECT_FALSE(pack_linear(WeightType::F32, std::vector<float>(size_t(n * k), 1.0f).data(), n, k,
+                           nullptr, nullptr, nullptr).s8_narrow());
+  EXPECT_THROW(narrow_s8_weights(PackedLinear(), nullptr), Error);
+  // The largest pair sums narrow weights allow: q = 255 against ±64, 2·255·64 = 32640.
+  for (int wv : {64, -64}) {
+    std::vector<int8_t> wn(size_t(n * k), int8_t(wv));
+    const PackedLinear P = pack_linear(WeightType::S8, wn.data(), n, k, scale.data(), nullptr, nullptr);
+    ASSERT_TRUE(P.s8_narrow());
+    RowsBuf qb(m, k);
+    std::fill(qb.q.begin(), qb.q.end(), uint8_t(255));
+    std::fill(qb.zero.begin(), qb.zero.end(), 0);
+    std::fill(qb.scale.begin(), qb.scale.end(), 1.0f);
+    std::vector<int32_t> acc(size_t(m * n));
+    linear_q_s32(qb.rows, P, acc.data(), n, nullptr);
+    for (int32_t v : acc) ASSERT_EQ(v, int32_t(255 * wv * k)) << gemm_kernel_name(P);
   }
 }
 

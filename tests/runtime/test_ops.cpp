@@ -12,6 +12,7 @@
 #include "ffvo/runtime/gemm.h"
 #include "ffvo/runtime/ops.h"
 #include "ffvo/runtime/thread_pool.h"
+#include "gemm_kernels.h"
 #include "vmath_kernels.h"
 
 namespace {
@@ -264,6 +265,152 @@ TEST_F(OpsTest, RowOpsIndependentOfThreadCount) {
   EXPECT_EQ(qs[0], qs[2]);
   EXPECT_EQ(gs[0], gs[1]);
   EXPECT_EQ(gs[0], gs[2]);
+}
+
+// ---- the active row table against the generic one, kernel by kernel ------------------------
+// Odd, prime and sub-vector widths: every level's masked / scalar tails (8 lanes at avx2, 16 at
+// avx512) and its unrolled main loops (32 values a step).
+const int64_t kTailWidths[] = {1, 2, 3, 5, 7, 8, 9, 13, 15, 31, 32, 33, 61, 127, 1021, 1024, 1031};
+
+TEST_F(OpsTest, ActiveTableIsTheLevelsOwn) {
+  const char* name = ffvo::kern::row_kernels().name;
+#if defined(__x86_64__)
+  const ffvo::Isa isa = ffvo::active_isa();
+  if (isa >= ffvo::Isa::Avx512) EXPECT_STREQ(name, "avx512");
+  else if (isa >= ffvo::Isa::Avx2) EXPECT_STREQ(name, "avx2");
+  else EXPECT_STREQ(name, "generic");
+#else
+  (void)name;
+#endif
+}
+
+TEST_F(OpsTest, QuantizeKernelBitIdenticalToGeneric) {
+  const ffvo::kern::RowKernels& k = ffvo::kern::row_kernels();
+  const ffvo::kern::RowKernels& gen = ffvo::kern::kRowKernelsGeneric;
+  for (int64_t n : kTailWidths) {
+    const int64_t kp = ffvo::quant_k_padded(n);
+    for (int variant = 0; variant < 6; ++variant) {
+      std::vector<float> x = randn(size_t(n), uint32_t(400 + 7 * n + variant), 0.2f, 3.0f);
+      if (variant == 1) for (float& v : x) v = std::fabs(v);         // lo = 0
+      if (variant == 2) for (float& v : x) v = -std::fabs(v) - 1.0f; // hi = 0
+      if (variant == 3) for (float& v : x) v = 0.0f;                 // scale 1
+      if (variant == 4) {  // s = 1, inv = 1: x * inv lands on .5 ties (half to even)
+        for (int64_t j = 0; j < n; ++j) x[size_t(j)] = float(j % 255) + 0.5f;
+        x[0] = 255.0f;
+      }
+      if (variant == 5) x[size_t(n - 1)] = -40.0f;  // the extreme in the tail lanes
+      std::vector<uint8_t> q1(size_t(kp) + 3, 0xAB), q2(size_t(kp) + 3, 0xAB);
+      float s1 = 0, s2 = 0;
+      int32_t z1 = -1, z2 = -1;
+      k.quantize(x.data(), n, kp, q1.data(), &s1, &z1);
+      gen.quantize(x.data(), n, kp, q2.data(), &s2, &z2);
+      ASSERT_EQ(q1, q2) << k.name << " n " << n << " variant " << variant;
+      ASSERT_EQ(s1, s2) << n;
+      ASSERT_EQ(z1, z2) << n;
+    }
+  }
+}
+
+TEST_F(OpsTest, GemmQuantizeRowsBitIdenticalToGeneric) {
+  // quantize_rows (gemm.h) at the active level against quant_rows_generic, rows with a stride.
+  for (int64_t n : kTailWidths) {
+    const int64_t m = 5, ldx = n + 5, kp = ffvo::quant_k_padded(n), ld = kp + 8;
+    auto x = randn(size_t(m * ldx), uint32_t(500 + n), -0.1f, 2.5f);
+    for (int64_t j = 0; j < n; ++j) x[size_t(ldx + j)] = 0.0f;
+    for (int64_t j = 0; j < n; ++j) x[size_t(2 * ldx + j)] = float(j % 255) + 0.5f;
+    x[size_t(2 * ldx)] = 255.0f;
+    std::vector<uint8_t> q1(size_t(m * ld), 0xEE), q2(size_t(m * ld), 0xEE);
+    std::vector<float> s1(static_cast<size_t>(m)), s2(static_cast<size_t>(m));
+    std::vector<int32_t> z1(static_cast<size_t>(m)), z2(static_cast<size_t>(m));
+    ffvo::QuantizedRows o1{q1.data(), s1.data(), z1.data(), m, n, kp, ld};
+    ffvo::QuantizedRows o2{q2.data(), s2.data(), z2.data(), m, n, kp, ld};
+    ffvo::quantize_rows(x.data(), ldx, m, n, &o1, &pool);
+    ffvo::gemm_detail::quant_rows_generic(x.data(), ldx, 0, m, n, &o2);
+    ASSERT_EQ(q1, q2) << "n " << n;
+    ASSERT_EQ(s1, s2) << "n " << n;
+    ASSERT_EQ(z1, z2) << "n " << n;
+  }
+}
+
+TEST_F(OpsTest, LayerNormKernelsMatchGeneric) {
+  const ffvo::kern::RowKernels& k = ffvo::kern::row_kernels();
+  const ffvo::kern::RowKernels& gen = ffvo::kern::kRowKernelsGeneric;
+  for (int64_t n : kTailWidths) {
+    const int64_t kp = ffvo::quant_k_padded(n);
+    auto x = randn(size_t(n), uint32_t(600 + n), 30.0f, 2.0f);
+    auto g = randn(size_t(n), uint32_t(601 + n)), b = randn(size_t(n), uint32_t(602 + n));
+    for (int affine = 0; affine < 4; ++affine) {
+      const float* gp = (affine & 1) ? g.data() : nullptr;
+      const float* bp = (affine & 2) ? b.data() : nullptr;
+      // One guard element past the row: the tails must not write it.
+      std::vector<float> y1(size_t(n) + 1, 7.0f), y2(size_t(n) + 1, 7.0f);
+      k.layer_norm(x.data(), y1.data(), n, gp, bp, 1e-5f);
+      gen.layer_norm(x.data(), y2.data(), n, gp, bp, 1e-5f);
+      for (int64_t j = 0; j < n; ++j)
+        ASSERT_NEAR(y1[size_t(j)], y2[size_t(j)], 2e-5 * (1 + std::fabs(y2[size_t(j)])))
+            << k.name << " n " << n << " affine " << affine << " j " << j;
+      ASSERT_EQ(y1[size_t(n)], 7.0f) << n;
+      // Fused: the LayerNorm written to tmp is the active layer_norm's, bit for bit, and the
+      // bytes are the generic quantization of it.
+      std::vector<float> t(size_t(n) + 1, 7.0f);
+      std::vector<uint8_t> q1(size_t(kp) + 2, 0xAB), q2(size_t(kp) + 2, 0xAB);
+      float s1, s2;
+      int32_t z1, z2;
+      k.layer_norm_quantize(x.data(), n, kp, gp, bp, 1e-5f, t.data(), q1.data(), &s1, &z1);
+      for (int64_t j = 0; j < n; ++j) ASSERT_EQ(t[size_t(j)], y1[size_t(j)]) << n << " " << j;
+      ASSERT_EQ(t[size_t(n)], 7.0f);
+      gen.quantize(y1.data(), n, kp, q2.data(), &s2, &z2);
+      ASSERT_EQ(q1, q2) << k.name << " n " << n << " affine " << affine;
+      ASSERT_EQ(s1, s2);
+      ASSERT_EQ(z1, z2);
+    }
+    // In place.
+    std::vector<float> xi = x, yr(static_cast<size_t>(n));
+    k.layer_norm(x.data(), yr.data(), n, g.data(), b.data(), 1e-5f);
+    k.layer_norm(xi.data(), xi.data(), n, g.data(), b.data(), 1e-5f);
+    ASSERT_EQ(xi, yr) << n;
+  }
+}
+
+TEST_F(OpsTest, ElementwiseKernelsMatchGeneric) {
+  const ffvo::kern::RowKernels& k = ffvo::kern::row_kernels();
+  const ffvo::kern::RowKernels& gen = ffvo::kern::kRowKernelsGeneric;
+  for (int64_t n : kTailWidths) {
+    auto x = randn(size_t(n) + 1, uint32_t(700 + n), 0.0f, 4.0f);
+    auto a = randn(size_t(n) + 1, uint32_t(701 + n)), g = randn(size_t(n), uint32_t(702 + n));
+    x[size_t(n)] = a[size_t(n)] = 7.0f;  // guard past the row
+    auto r1 = x, r2 = x;
+    k.relu(r1.data(), n);
+    gen.relu(r2.data(), n);
+    ASSERT_EQ(r1, r2) << k.name << " relu n " << n;
+    auto e1 = x, e2 = x;
+    k.gelu(e1.data(), n);
+    gen.gelu(e2.data(), n);
+    for (int64_t j = 0; j < n; ++j)
+      ASSERT_NEAR(e1[size_t(j)], e2[size_t(j)], 3e-7 * std::fabs(x[size_t(j)]) + 1e-37) << "gelu n " << n;
+    ASSERT_EQ(e1[size_t(n)], 7.0f);
+    auto m1 = x, m2 = x;
+    k.softmax(m1.data(), n);
+    gen.softmax(m2.data(), n);
+    for (int64_t j = 0; j < n; ++j)
+      ASSERT_NEAR(m1[size_t(j)], m2[size_t(j)], 1.5e-6 * m2[size_t(j)] + 1e-12) << "softmax n " << n;
+    ASSERT_EQ(m1[size_t(n)], 7.0f);
+    for (const float* gp : {static_cast<const float*>(nullptr), static_cast<const float*>(g.data())}) {
+      auto y1 = a, y2 = a;
+      k.add_scaled(y1.data(), x.data(), n, gp);
+      gen.add_scaled(y2.data(), x.data(), n, gp);
+      for (int64_t j = 0; j < n; ++j) {
+        const float xg = gp ? x[size_t(j)] * gp[j] : x[size_t(j)];
+        ASSERT_NEAR(y1[size_t(j)], y2[size_t(j)], 1.2e-7 * (std::fabs(a[size_t(j)]) + std::fabs(xg)))
+            << "add_scaled n " << n;
+      }
+      ASSERT_EQ(y1[size_t(n)], 7.0f);
+    }
+    std::vector<float> s1(size_t(n) + 1, 7.0f), s2(size_t(n) + 1, 7.0f);
+    k.add(a.data(), x.data(), s1.data(), n);
+    gen.add(a.data(), x.data(), s2.data(), n);
+    ASSERT_EQ(s1, s2) << "add n " << n;
+  }
 }
 
 }  // namespace

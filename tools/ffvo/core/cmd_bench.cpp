@@ -1,9 +1,10 @@
 // ffvo bench: time one weight blob on synthetic frames (T frames of W x H), warm-up runs then
 // N timed runs, and report per-frame milliseconds (median, min), the stage split, peak RSS and
-// - because the cores of a vehicle or a CI machine are often shared - the register-only GEMM
-// peak of this CPU measured in the same process, on the same threads, right before and after
-// the timed runs (bench/peak.h, the loops the bench/ executables use). A peak far below the
-// machine's idle figure says the timings were taken on busy cores.
+// - because the cores of a vehicle or a CI machine are often shared - the register-only peak of
+// the instruction family the blob's GEMM layers run on this CPU, measured in the same process,
+// on the same threads, right before and after the timed runs (ffvo/runtime/peak.h, the loops
+// the bench/ executables use). A peak far below the machine's idle figure says the timings
+// were taken on busy cores.
 #include <sys/resource.h>
 #include <sys/stat.h>
 
@@ -19,19 +20,14 @@
 #include "command.h"
 #include "ffvo/model/model.h"
 #include "ffvo/model/sensitivity.h"
+#include "ffvo/model/weights.h"
 #include "ffvo/runtime/attention.h"
 #include "ffvo/runtime/cpu.h"
 #include "ffvo/runtime/error.h"
 #include "ffvo/runtime/gemm.h"
 #include "ffvo/runtime/json.h"
+#include "ffvo/runtime/peak.h"
 #include "ffvo/runtime/thread_pool.h"
-
-#if defined(__x86_64__)
-// The peak loops are AVX-512 inline assembly with their own target attributes; they are only
-// called when the CPU has the ISA (see peak_kind_runs below).
-#include "../../../bench/peak.h"
-#define FFVO_BENCH_HAVE_PEAK 1
-#endif
 
 namespace ffvo::cli {
 namespace {
@@ -67,42 +63,47 @@ Summary summarize(std::vector<double> v) {
   return s;
 }
 
-// The peak loop of the compute type that dominates a blob of this precision: VNNI (u8 x s8)
-// for int8, vdpbf16ps for bf16 / f16 (converted to bf16 products), FMA for f32.
+// The peak loop of the instruction family that dominates a blob of this precision: that of the
+// kernel its GEMM layers of the precision's weight type run at the active ISA level (a layer's,
+// so that an S8 layer's own kernel choice counts: VNNI, AMX, vpmaddubsw or vpmaddwd ...; bf16:
+// vdpbf16ps or FMA; f32 / f16: FMA), else that of the type's kernel.
 struct PeakChoice {
   const char* name = "none";
+  const char* instructions = "";
   bool runs = false;
-#if FFVO_BENCH_HAVE_PEAK
-  ffvo_bench::PeakKind kind = ffvo_bench::PeakKind::Fma32;
-#endif
+  PeakKind kind = PeakKind::Sse2F32;
 };
 
-PeakChoice peak_for(const std::string& precision) {
+// The first backbone layer of weight type t (the layers that hold most of the FLOPs), or null.
+const PackedLinear* backbone_layer(const model::ModelWeights& w, WeightType t) {
+  for (const std::vector<model::BlockWeights>* blocks : {&w.pi3().encoder, &w.pi3().decoder})
+    for (const model::BlockWeights& b : *blocks)
+      for (const model::Linear* l : {&b.qkv, &b.proj, &b.fc1, &b.fc2})
+        if (!l->w.empty() && l->w.type() == t) return &l->w;
+  return nullptr;
+}
+
+// The kernel the backbone's t layers run (S8: narrowed layers take another kernel).
+const char* backbone_kernel(const model::ModelWeights& w, WeightType t) {
+  const PackedLinear* l = backbone_layer(w, t);
+  return l ? gemm_kernel_name(*l) : gemm_kernel_name(t);
+}
+
+PeakChoice peak_for(const model::ModelWeights& w) {
+  const std::string prec = w.precision();
+  const WeightType t = prec == "int8" ? WeightType::S8 : prec == "bf16" ? WeightType::BF16
+                       : prec == "f16" ? WeightType::F16 : WeightType::F32;
   PeakChoice c;
-#if FFVO_BENCH_HAVE_PEAK
-  // The machine's capability, not the FFVO_MAX_ISA cap: the peak describes the cores.
-  const Isa have = detected_isa();
-  if (precision == "int8") {
-    c.kind = ffvo_bench::PeakKind::Vnni8, c.name = "vnni_u8s8", c.runs = have >= Isa::Vnni;
-  } else if (precision == "f32") {
-    c.kind = ffvo_bench::PeakKind::Fma32, c.name = "fma_f32", c.runs = have >= Isa::Avx512;
-  } else {
-    c.kind = ffvo_bench::PeakKind::Bf16, c.name = "bf16_dot", c.runs = have >= Isa::Bf16;
-  }
-#else
-  (void)precision;
-#endif
+  const PackedLinear* l = backbone_layer(w, t);
+  c.kind = l ? peak_for_gemm(*l) : peak_for_gemm(t);
+  c.name = peak_kind_name(c.kind);
+  c.instructions = peak_kind_instructions(c.kind);
+  c.runs = peak_available(c.kind);  // the machine's capability: the peak describes the cores
   return c;
 }
 
 double measure_peak_gops(const PeakChoice& c, int threads) {
-#if FFVO_BENCH_HAVE_PEAK
-  if (c.runs) return ffvo_bench::measure_peak(c.kind, threads);
-#else
-  (void)c;
-  (void)threads;
-#endif
-  return 0.0;
+  return c.runs ? measure_peak(c.kind, threads) : 0.0;
 }
 
 bool all_finite(const std::vector<float>& v) {
@@ -191,7 +192,7 @@ int cmd_bench(int argc, char** argv) {
     finite = finite && all_finite(out.local_points) && all_finite(out.conf);
   }
 
-  const PeakChoice pk = a.has("no-peak") ? PeakChoice{} : peak_for(precision);
+  const PeakChoice pk = a.has("no-peak") ? PeakChoice{} : peak_for(net.weights());
   const double peak_before = measure_peak_gops(pk, threads);
   std::vector<double> chunk_s, enc_s, dec_s, heads_s, pose_s;
   double cpu_total = 0;
@@ -230,7 +231,8 @@ int cmd_bench(int argc, char** argv) {
     j["precision"] = precision;
     j["attention"] = attn_name;
     j["isa"] = isa_name(active_isa());
-    j["gemm_kernel_s8"] = gemm_kernel_name(WeightType::S8);
+    j["gemm_kernel_s8"] = backbone_kernel(net.weights(), WeightType::S8);
+    j["narrowed_s8_layers"] = ws.narrowed_s8;
     j["gemm_kernel_f32"] = gemm_kernel_name(WeightType::F32);
     j["attention_kernel"] = attention_kernel_name(net.attention_precision());
     Json layers = Json::object();
@@ -267,6 +269,7 @@ int cmd_bench(int argc, char** argv) {
     Json peak = Json::object();
     peak["kind"] = pk.name;
     if (pk.runs) {
+      peak["instructions"] = pk.instructions;
       peak["gops_before"] = peak_before;
       peak["gops_after"] = peak_after;
       peak["gops"] = 0.5 * (peak_before + peak_after);
@@ -284,7 +287,7 @@ int cmd_bench(int argc, char** argv) {
               ws.n_linear[int(WeightType::BF16)], ws.n_linear[int(WeightType::F16)],
               ws.n_linear[int(WeightType::S8)]);
   std::printf("kernels:    isa %s, s8 GEMM %s, attention %s (%s)\n", isa_name(active_isa()),
-              gemm_kernel_name(WeightType::S8), attention_kernel_name(net.attention_precision()),
+              backbone_kernel(net.weights(), WeightType::S8), attention_kernel_name(net.attention_precision()),
               attn_name);
   std::printf("input:      %d frames of %dx%d (%s), %d threads, %d warm-up + %d timed runs\n", t,
               width, height, a.has("input") ? a.str("input").c_str() : "synthetic", threads, warmup,
@@ -300,8 +303,9 @@ int cmd_bench(int argc, char** argv) {
   std::printf("memory:     peak RSS %.1f MiB (%.1f after load), arena high-water %.1f MiB; load %.3f s\n",
               peak_rss_mib(), rss_loaded, double(net.arena_high_water()) / (1 << 20), load_s);
   if (pk.runs)
-    std::printf("GEMM peak:  %s %.0f GOP/s on %d threads (before %.0f, after %.0f)\n", pk.name,
-                0.5 * (peak_before + peak_after), threads, peak_before, peak_after);
+    std::printf("GEMM peak:  %s (%s) %.0f GOP/s on %d threads (before %.0f, after %.0f)\n",
+                pk.name, pk.instructions, 0.5 * (peak_before + peak_after), threads, peak_before,
+                peak_after);
   else
     std::printf("GEMM peak:  not measured (%s)\n",
                 a.has("no-peak") ? "--no-peak" : "this CPU lacks the peak loop's ISA");

@@ -87,6 +87,8 @@ struct WeightSummary {
   size_t linear_bytes[4] = {0, 0, 0, 0};  // by WeightType
   size_t n_linear[4] = {0, 0, 0, 0};
   size_t packed_views = 0, packed_at_load = 0;
+  // S8 layers requantized to narrow weights at load (runtime gemm.h: s8_narrow_preferred).
+  size_t narrowed_s8 = 0;
 };
 
 class ModelWeights {

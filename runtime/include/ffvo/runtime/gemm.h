@@ -76,16 +76,21 @@ class PackedLinear {
   bool owns_data() const { return owner_ != nullptr; }
   bool empty() const { return data_ == nullptr; }
   const uint8_t* panel(int64_t p) const { return data_ + size_t(p) * panel_bytes_; }
+  // S8 only: every weight is in [-64, 64], so u8 x s8 pair sums fit int16 and the AVX2
+  // vpmaddubsw kernel is exact (narrow_s8_weights below). Found by a scan when packed or viewed.
+  bool s8_narrow() const { return s8_narrow_; }
 
  private:
   friend PackedLinear pack_linear(WeightType, const void*, int64_t, int64_t, const float*,
                                   const float*, ThreadPool*);
   friend PackedLinear view_packed_linear(WeightType, int64_t, int64_t, const void*, size_t,
                                          const std::string&, const std::string&);
+  friend PackedLinear narrow_s8_weights(const PackedLinear&, ThreadPool*);
   struct FreeAligned { void operator()(uint8_t* p) const; };
   WeightType type_ = WeightType::F32;
   int64_t n_ = 0, k_ = 0;
   size_t panel_bytes_ = 0, bytes_ = 0;
+  bool s8_narrow_ = false;
   const uint8_t* data_ = nullptr;
   std::unique_ptr<uint8_t, FreeAligned> owner_;
 };
@@ -105,6 +110,21 @@ void pack_linear_into(void* dst, size_t dst_bytes, WeightType t, const void* w, 
 // throws ffvo::Error naming `what` (e.g. "model.blob: tensor blocks.3.mlp.fc1.weight").
 PackedLinear view_packed_linear(WeightType t, int64_t n, int64_t k, const void* data, size_t bytes,
                                 const std::string& tag, const std::string& what);
+
+// Narrow int8 weights (issue 15 §2). On x86 CPUs without VNNI the fast int8 instruction is
+// vpmaddubsw, whose int16 pair sums saturate for full-range u8 x s8 (the silent error of other
+// runtimes' AVX2 int8 paths). With every |w| <= 64 they cannot, and the AVX2 kernel runs about
+// twice the rate of the exact int16-widening one. narrow_s8_weights() returns an owned copy of
+// an S8 layer in which every column whose max |q| exceeds 64 is requantized to
+// q' = rint(q / 2) (round half to even), w_scale' = 2 w_scale, colsum' recomputed; columns that
+// already fit are copied unchanged (a layer that fits is copied whole). The cost is one bit of
+// weight precision in those columns; activations keep all 8 bits. Non-S8 layers: ffvo::Error.
+PackedLinear narrow_s8_weights(const PackedLinear& w, ThreadPool* pool);
+// Whether loaders should narrow S8 layers on this CPU: FFVO_INT8_NARROW=1 / 0 forces it on or
+// off; by default (auto) on exactly where the int8 GEMM would otherwise run the int16-widening
+// kernel, i.e. x86 at the AVX2 level (no AVX-512). Narrow layers give the same int32 sums at
+// every ISA level, so a narrowed model computes alike everywhere.
+bool s8_narrow_preferred();
 
 enum class Activation : uint8_t { None = 0, Gelu = 1 /* exact: 0.5·x·(1+erf(x/√2)) */, Relu = 2 };
 
@@ -172,5 +192,7 @@ bool set_amx_enabled(bool on);
 // Name of the microkernel linear() uses for t at the active ISA level, e.g.
 // "gemm_u8s8_s32_6x64c4_vnni" (for logs and benchmarks).
 const char* gemm_kernel_name(WeightType t);
+// The microkernel linear() uses for this layer (S8: depends on s8_narrow()).
+const char* gemm_kernel_name(const PackedLinear& w);
 
 }  // namespace ffvo

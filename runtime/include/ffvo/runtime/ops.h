@@ -3,8 +3,8 @@
 // softmax, residual/LayerScale helpers and RoPE (2-D as in pi3, 1-D temporal as in FFVO).
 //
 // All of them are memory-bound (spec/runtime.md 2.4), so each is one pass over its rows.
-// Every function dispatches once per call on active_isa() (generic, avx512; the avx2 level
-// uses the generic code, which the compiler vectorises for SSE2), and gives results that do not
+// Every function dispatches once per call on active_isa() (generic, avx2, avx512 row tables;
+// quantization is bit-identical at every level), and gives results that do not
 // depend on the thread count: rows are split into fixed chunks and each row is computed the
 // same way whichever thread runs it. Matrices are rows with a row stride `ld` (in elements), so
 // a kernel can work on a column slice of a wider buffer (q, k or v inside one qkv output).
@@ -60,8 +60,8 @@ void quantize_rows_ops(const float* x, int64_t ldx, int64_t m, int64_t n, Quanti
                        ThreadPool* pool = nullptr);
 
 // ---- activations ---------------------------------------------------------------------------
-// GELU, exact erf form: 0.5 x (1 + erf(x / sqrt 2)), in place over rows of n values. AVX-512:
-// error <= 1.1e-7 |x|, and <= 4e-7 relative in the negative tail where GELU is tiny (measured in
+// GELU, exact erf form: 0.5 x (1 + erf(x / sqrt 2)), in place over rows of n values. AVX2 and
+// AVX-512: error <= 1.1e-7 |x|, and <= 4e-7 relative in the negative tail where GELU is tiny (measured in
 // tests/runtime/test_ops.cpp); the generic level evaluates erfc in double.
 void gelu_rows(float* x, int64_t ldx, int64_t m, int64_t n, ThreadPool* pool = nullptr);
 void relu_rows(float* x, int64_t ldx, int64_t m, int64_t n, ThreadPool* pool = nullptr);
