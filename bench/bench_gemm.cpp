@@ -138,6 +138,9 @@ void bench_block(Type type, const Shape& s, ThreadPool* pool, int threads, int r
   rows.ld = qld;
   if (type == Type::Int8) quantize_rows(a.data(), s.k, s.m, s.k, &rows, pool);
 
+  // Narrowed int8 weights (gemm.h: narrow_s8_weights), which the AVX2 level runs with vpmaddubsw.
+  PackedLinear narrowed;
+  if (type == Type::Int8) narrowed = narrow_s8_weights(packed, pool);
   std::vector<Impl> impls;
   if (type == Type::Int8) {
     // The VNNI kernel, then AMX (the default where the CPU has it) on the same packed weights;
@@ -159,6 +162,17 @@ void bench_block(Type type, const Shape& s, ThreadPool* pool, int threads, int r
                        set_amx_enabled(true);  // the default path
                        linear(a.data(), s.k, s.m, packed, c.data(), s.n, Epilogue{}, pool);
                      }});
+    if (std::string(gemm_kernel_name(narrowed)) != gemm_kernel_name(packed)) {
+      impls.push_back({std::string("ffvo ") + gemm_kernel_name(narrowed) + " (narrowed weights)",
+                       peak_for_gemm(narrowed), [&] {
+                         set_amx_enabled(true);
+                         linear_q(rows, narrowed, c.data(), s.n, Epilogue{}, pool);
+                       }});
+      impls.push_back({"ffvo linear() incl. quantize (narrowed weights)", peak_for_gemm(narrowed), [&] {
+                         set_amx_enabled(true);
+                         linear(a.data(), s.k, s.m, narrowed, c.data(), s.n, Epilogue{}, pool);
+                       }});
+    }
   } else if (type == Type::Bf16 && active_isa() >= Isa::Bf16) {
     // Both BF16 paths on the same packed weights: vdpbf16ps, and widened weights with FMA.
     for (Bf16Path path : {Bf16Path::Dot, Bf16Path::Widen}) {
@@ -173,8 +187,9 @@ void bench_block(Type type, const Shape& s, ThreadPool* pool, int threads, int r
     impls.push_back({std::string("ffvo ") + gemm_kernel_name(wt), peak_for_gemm(packed),
                      [&] { linear(a.data(), s.k, s.m, packed, c.data(), s.n, Epilogue{}, pool); }});
   }
-  // The reference libraries: against the peak of ffvo's default kernel for this type.
-  [[maybe_unused]] const PeakKind lib_peak = peak_for_gemm(packed);
+  // The reference libraries: against the peak of ffvo's fastest kernel for this type (int8 on
+  // AVX2: the vpmaddubsw loop, the instruction oneDNN's AVX2 int8 GEMM also runs).
+  [[maybe_unused]] const PeakKind lib_peak = peak_for_gemm(type == Type::Int8 ? narrowed : packed);
 #if FFVO_HAVE_DNNL
   std::unique_ptr<DnnlGemm> dnnl_gemm;
   try {

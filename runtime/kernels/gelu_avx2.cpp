@@ -4,6 +4,7 @@
 // |GELU| < 1e-38 at x < -13.2.
 #include "vmath_avx2.h"
 
+#include "rows_avx2.h"
 #include "vmath_kernels.h"
 
 namespace ffvo {
@@ -11,9 +12,7 @@ namespace kern {
 
 namespace {
 
-inline __m256i tail_mask(int64_t r) {
-  return _mm256_cmpgt_epi32(_mm256_set1_epi32(int(r)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
-}
+using v256::tail_mask;
 
 // GELU(x) = 0.5 x (1 + erf(x/sqrt2)); see v512::gelu_ps for the two branches.
 inline __m256 gelu_ps(__m256 x) {

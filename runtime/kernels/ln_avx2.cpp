@@ -11,6 +11,7 @@
 
 #include <math.h>
 
+#include "quant_avx2.h"
 #include "vmath_kernels.h"
 
 namespace ffvo {
@@ -18,31 +19,10 @@ namespace kern {
 
 namespace {
 
-// Lane mask of the first r (0..8) lanes.
-inline __m256i tail_mask(int64_t r) {
-  return _mm256_cmpgt_epi32(_mm256_set1_epi32(int(r)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
-}
-
-inline double hsum_d(__m256 v) {
-  const __m256d s = _mm256_add_pd(_mm256_cvtps_pd(_mm256_castps256_ps128(v)),
-                                  _mm256_cvtps_pd(_mm256_extractf128_ps(v, 1)));
-  const __m128d h = _mm_add_pd(_mm256_castpd256_pd128(s), _mm256_extractf128_pd(s, 1));
-  return _mm_cvtsd_f64(_mm_add_sd(h, _mm_unpackhi_pd(h, h)));
-}
-
-// Horizontal min / max in the generic kernel's order of comparisons (x < lo ? x : lo).
-inline float hmin(__m256 v) {
-  __m128 m = _mm_min_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
-  m = _mm_min_ps(m, _mm_movehl_ps(m, m));
-  m = _mm_min_ss(m, _mm_shuffle_ps(m, m, 1));
-  return _mm_cvtss_f32(m);
-}
-inline float hmax(__m256 v) {
-  __m128 m = _mm_max_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
-  m = _mm_max_ps(m, _mm_movehl_ps(m, m));
-  m = _mm_max_ss(m, _mm_shuffle_ps(m, m, 1));
-  return _mm_cvtss_f32(m);
-}
+using v256::hmax;
+using v256::hmin;
+using v256::hsum_d;
+using v256::tail_mask;
 
 // Prefetches the line `ahead` floats after p (an address, not a pointer into the array: it may
 // lie past the buffer).
@@ -153,43 +133,13 @@ void layer_norm_row(const float* x, float* y, int64_t n, const float* gamma, con
   }
 }
 
-// 8 values -> 8 bytes: round(x * inv) + zero, clamped to [0, 255] by the saturating packs.
-inline __m128i quant8(__m256 x, __m256 vinv, __m256i vz) {
-  const __m256i i = _mm256_add_epi32(_mm256_cvtps_epi32(_mm256_mul_ps(x, vinv)), vz);
-  const __m128i w = _mm_packs_epi32(_mm256_castsi256_si128(i), _mm256_extracti128_si256(i, 1));
-  return _mm_packus_epi16(w, w);
-}
-
-// Quantizes x with the row's min/max already known (rule in ops.h). cvtps_epi32 rounds half to
-// even under the default MXCSR, as nearbyint does in the generic kernel.
+// Quantizes x with the row's min/max already known (rule in ops.h; quant_avx2.h).
 void quantize_row(const float* x, int64_t n, int64_t k_padded, float lo, float hi, uint8_t* q,
                   float* scale, int32_t* zero) {
   float s, inv;
   int32_t z;
   quant_params(lo, hi, &s, &inv, &z);
-  const __m256 vinv = _mm256_set1_ps(inv);
-  const __m256i vz = _mm256_set1_epi32(z);
-  const __m256i perm = _mm256_setr_epi32(0, 4, 1, 5, 2, 6, 3, 7);
-  int64_t j = 0;
-  for (; j + 32 <= n; j += 32) {
-    const __m256i i0 = _mm256_add_epi32(_mm256_cvtps_epi32(_mm256_mul_ps(_mm256_loadu_ps(x + j), vinv)), vz);
-    const __m256i i1 = _mm256_add_epi32(_mm256_cvtps_epi32(_mm256_mul_ps(_mm256_loadu_ps(x + j + 8), vinv)), vz);
-    const __m256i i2 = _mm256_add_epi32(_mm256_cvtps_epi32(_mm256_mul_ps(_mm256_loadu_ps(x + j + 16), vinv)), vz);
-    const __m256i i3 = _mm256_add_epi32(_mm256_cvtps_epi32(_mm256_mul_ps(_mm256_loadu_ps(x + j + 24), vinv)), vz);
-    // packs/packus work per 128-bit lane; the permute puts the 4-byte groups back in order.
-    const __m256i b = _mm256_packus_epi16(_mm256_packs_epi32(i0, i1), _mm256_packs_epi32(i2, i3));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(q + j), _mm256_permutevar8x32_epi32(b, perm));
-  }
-  for (; j + 8 <= n; j += 8) {
-    _mm_storel_epi64(reinterpret_cast<__m128i*>(q + j), quant8(_mm256_loadu_ps(x + j), vinv, vz));
-  }
-  if (j < n) {
-    alignas(16) uint8_t b[16];
-    _mm_store_si128(reinterpret_cast<__m128i*>(b),
-                    quant8(_mm256_maskload_ps(x + j, tail_mask(n - j)), vinv, vz));
-    for (int64_t t = 0; j + t < n; ++t) q[j + t] = b[t];
-  }
-  for (j = n; j < k_padded; ++j) q[j] = uint8_t(z);
+  v256::quant_bytes(x, n, k_padded, inv, z, q);
   *scale = s;
   *zero = z;
 }
@@ -203,23 +153,9 @@ void layer_norm_avx2(const float* x, float* y, int64_t n, const float* gamma, co
 
 void quantize_avx2(const float* x, int64_t n, int64_t k_padded, uint8_t* q, float* scale,
                    int32_t* zero) {
-  __m256 lo0 = _mm256_setzero_ps(), hi0 = _mm256_setzero_ps();
-  __m256 lo1 = _mm256_setzero_ps(), hi1 = _mm256_setzero_ps();
-  int64_t j = 0;
-  for (; j + 16 <= n; j += 16) {
-    const __m256 v0 = _mm256_loadu_ps(x + j), v1 = _mm256_loadu_ps(x + j + 8);
-    lo0 = _mm256_min_ps(v0, lo0);
-    hi0 = _mm256_max_ps(v0, hi0);
-    lo1 = _mm256_min_ps(v1, lo1);
-    hi1 = _mm256_max_ps(v1, hi1);
-  }
-  for (; j < n; j += 8) {
-    const __m256 v = _mm256_maskload_ps(x + j, tail_mask(n - j));  // masked lanes read 0
-    lo0 = _mm256_min_ps(v, lo0);
-    hi0 = _mm256_max_ps(v, hi0);
-  }
-  quantize_row(x, n, k_padded, hmin(_mm256_min_ps(lo0, lo1)), hmax(_mm256_max_ps(hi0, hi1)), q,
-               scale, zero);
+  float lo, hi;
+  v256::quant_range(x, n, &lo, &hi);
+  quantize_row(x, n, k_padded, lo, hi, q, scale, zero);
 }
 
 void layer_norm_quantize_avx2(const float* x, int64_t n, int64_t k_padded, const float* gamma,
@@ -242,26 +178,20 @@ void relu_avx2(float* x, int64_t n) {
 }
 
 void add_scaled_avx2(float* y, const float* x, int64_t n, const float* gamma) {
+  if (!gamma) {
+    add_avx2(y, x, y, n);  // y = y + x
+    return;
+  }
   int64_t j = 0;
-  if (gamma) {
-    for (; j + 8 <= n; j += 8) {
-      _mm256_storeu_ps(y + j, _mm256_fmadd_ps(_mm256_loadu_ps(x + j), _mm256_loadu_ps(gamma + j),
-                                              _mm256_loadu_ps(y + j)));
-    }
-    if (j < n) {
-      const __m256i m = tail_mask(n - j);
-      _mm256_maskstore_ps(y + j, m, _mm256_fmadd_ps(_mm256_maskload_ps(x + j, m),
-                                                    _mm256_maskload_ps(gamma + j, m),
-                                                    _mm256_maskload_ps(y + j, m)));
-    }
-  } else {
-    for (; j + 8 <= n; j += 8)
-      _mm256_storeu_ps(y + j, _mm256_add_ps(_mm256_loadu_ps(y + j), _mm256_loadu_ps(x + j)));
-    if (j < n) {
-      const __m256i m = tail_mask(n - j);
-      _mm256_maskstore_ps(y + j, m, _mm256_add_ps(_mm256_maskload_ps(y + j, m),
-                                                  _mm256_maskload_ps(x + j, m)));
-    }
+  for (; j + 8 <= n; j += 8) {
+    _mm256_storeu_ps(y + j, _mm256_fmadd_ps(_mm256_loadu_ps(x + j), _mm256_loadu_ps(gamma + j),
+                                            _mm256_loadu_ps(y + j)));
+  }
+  if (j < n) {
+    const __m256i m = tail_mask(n - j);
+    _mm256_maskstore_ps(y + j, m, _mm256_fmadd_ps(_mm256_maskload_ps(x + j, m),
+                                                  _mm256_maskload_ps(gamma + j, m),
+                                                  _mm256_maskload_ps(y + j, m)));
   }
 }
 

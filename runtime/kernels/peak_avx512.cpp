@@ -1,31 +1,11 @@
 // AVX-512 peak loops (ffvo/runtime/peak.h): 24 independent zmm accumulators (enough for
 // latency x ports on current cores), the inputs in zmm0 / zmm1, one product temporary in zmm2
 // (written afresh by each sequence: register renaming keeps the sequences independent).
-// Inline assembly with no memory access in the loop; each returns the instructions the peak
-// counts. Nothing from the standard library or shared inline code here (isa_local.h).
-#include <stdint.h>
+// Inline assembly with no memory access in the loop (peak_asm_x86.h); each returns the
+// instructions the peak counts. Nothing from the standard library or shared inline code here
+// (isa_local.h).
+#include "peak_asm_x86.h"
 
-// X(r) once per accumulator register zmm8 ... zmm31.
-#define FFVO_EACH24(X)                                                                             \
-  X("8") X("9") X("10") X("11") X("12") X("13") X("14") X("15") X("16") X("17") X("18")            \
-  X("19") X("20") X("21") X("22") X("23") X("24") X("25") X("26") X("27") X("28") X("29")          \
-  X("30") X("31")
-#define FFVO_ZERO(r) "vpxord %%zmm" r ", %%zmm" r ", %%zmm" r "\n\t"
-// zmm0, zmm1: the inputs broadcast from 32-bit patterns (zmm2: a product temporary).
-#define FFVO_PEAK_ZMM(BODY)                                                                        \
-  __asm__ volatile(                                                                                \
-      "vpbroadcastd %k[a], %%zmm0\n\t"                                                             \
-      "vpbroadcastd %k[b], %%zmm1\n\t" FFVO_EACH24(FFVO_ZERO)                                      \
-      "1:\n\t" FFVO_EACH24(BODY)                                                                   \
-      "dec %[n]\n\t"                                                                               \
-      "jnz 1b\n\t"                                                                                 \
-      "vzeroupper\n\t"                                                                             \
-      : [n] "+r"(n)                                                                                \
-      : [a] "r"(a_bits), [b] "r"(b_bits)                                                           \
-      : "xmm0", "xmm1", "xmm2", "xmm3", "xmm4", "xmm5", "xmm6", "xmm7", "xmm8", "xmm9",            \
-        "xmm10", "xmm11", "xmm12", "xmm13", "xmm14", "xmm15", "xmm16", "xmm17", "xmm18",           \
-        "xmm19", "xmm20", "xmm21", "xmm22", "xmm23", "xmm24", "xmm25", "xmm26", "xmm27",           \
-        "xmm28", "xmm29", "xmm30", "xmm31", "cc")
 // acc += a * b.
 #define FFVO_FMA(r) "vfmadd231ps %%zmm1, %%zmm0, %%zmm" r "\n\t"
 // t = vpmaddwd(a s16, b s16) (int32 pair sums); acc += t.
@@ -36,30 +16,13 @@
 namespace ffvo {
 namespace peak_detail {
 
-int64_t peak_loop_avx512_fma32(int64_t iters);
-int64_t peak_loop_avx512_s16(int64_t iters);
-
-int64_t peak_loop_avx512_fma32(int64_t iters) {
-  if (iters < 1) return 0;
-  int64_t n = iters;
-  const uint32_t a_bits = 0x3a83126fu, b_bits = 0x3f7fbe77u;  // 1e-3f, 0.999f: sums stay finite
-  FFVO_PEAK_ZMM(FFVO_FMA);
-  return iters * 24;
-}
-
-int64_t peak_loop_avx512_s16(int64_t iters) {
-  if (iters < 1) return 0;
-  int64_t n = iters;
-  const uint32_t a_bits = 0x00020003u, b_bits = 0xfffb0007u;
-  FFVO_PEAK_ZMM(FFVO_S16);
-  return iters * 24;  // vpmaddwd
-}
+// 1e-3f, 0.999f: the sums stay finite.
+FFVO_PEAK_FN(peak_loop_avx512_fma32, 24, FFVO_PEAK_ZMM(0x3a83126fu, 0x3f7fbe77u, FFVO_FMA))
+// Counts the vpmaddwd.
+FFVO_PEAK_FN(peak_loop_avx512_s16, 24, FFVO_PEAK_ZMM(0x00020003u, 0xfffb0007u, FFVO_S16))
 
 }  // namespace peak_detail
 }  // namespace ffvo
 
 #undef FFVO_S16
 #undef FFVO_FMA
-#undef FFVO_PEAK_ZMM
-#undef FFVO_ZERO
-#undef FFVO_EACH24
