@@ -6,13 +6,20 @@ find_package(GTest REQUIRED)
 set(FFVO_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
 get_filename_component(FFVO_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)
 
+# Suites run once per ISA level get a main() that skips a level above the CPU's (exit 77).
+set(FFVO_PER_ISA_AREAS runtime model)
 function(ffvo_add_test_area area)
   file(GLOB src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
   if(NOT src)
     return()
   endif()
-  add_executable(test_${area} ${src})
-  target_link_libraries(test_${area} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  if(area IN_LIST FFVO_PER_ISA_AREAS)
+    add_executable(test_${area} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/common/isa_test_main.cpp)
+    target_link_libraries(test_${area} PRIVATE ${ARGN} GTest::gtest)
+  else()
+    add_executable(test_${area} ${src})
+    target_link_libraries(test_${area} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  endif()
   target_compile_definitions(test_${area} PRIVATE
     FFVO_TEST_DATA="${FFVO_TEST_DATA}" FFVO_SHARED_DIR="${FFVO_SHARED_DIR}"
     FFVO_SOURCE_DIR="${CMAKE_SOURCE_DIR}" FFVO_BINARY_DIR="${CMAKE_BINARY_DIR}")
@@ -20,8 +27,8 @@ function(ffvo_add_test_area area)
                              ${CMAKE_SOURCE_DIR}/runtime/kernels)
 endfunction()
 
-# ISA levels to run the kernel-bearing suites at; a level above what the CPU has is skipped
-# by the suite itself (it reports the level it ran at).
+# ISA levels to run the kernel-bearing suites at; a level above what the CPU has is reported
+# as skipped by ctest (tests/common/isa_test_main.cpp exits 77), and each log names the level run.
 if(FFVO_ARCH_ARM64)
   set(FFVO_TEST_ISAS generic neon neon_dot neon_fp16)
 else()
@@ -33,13 +40,15 @@ function(ffvo_test_per_isa area)
   endif()
   foreach(isa ${FFVO_TEST_ISAS})
     add_test(NAME ${area}_isa_${isa} COMMAND test_${area})
-    set_tests_properties(${area}_isa_${isa} PROPERTIES ENVIRONMENT "FFVO_MAX_ISA=${isa}")
+    set_tests_properties(${area}_isa_${isa} PROPERTIES ENVIRONMENT "FFVO_MAX_ISA=${isa}"
+                         SKIP_RETURN_CODE 77)
   endforeach()
   # The top x86 level once more without AMX, so that the vdpbf16ps / VNNI kernels it replaces
   # on AMX CPUs stay tested there too.
   if(NOT FFVO_ARCH_ARM64)
     add_test(NAME ${area}_isa_bf16_noamx COMMAND test_${area})
-    set_tests_properties(${area}_isa_bf16_noamx PROPERTIES ENVIRONMENT "FFVO_MAX_ISA=bf16;FFVO_AMX=0")
+    set_tests_properties(${area}_isa_bf16_noamx PROPERTIES ENVIRONMENT "FFVO_MAX_ISA=bf16;FFVO_AMX=0"
+                         SKIP_RETURN_CODE 77)
   endif()
 endfunction()
 

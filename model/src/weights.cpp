@@ -1,6 +1,7 @@
 // Blob -> bound weights, after checking the blob against the config's schema.
 #include "ffvo/model/weights.h"
 
+#include <cstdlib>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -68,8 +69,13 @@ void check_entry(const Blob& blob, const BlobTensor& t, const ExpectedTensor& e)
 // shipped model, narrowing them too multiplied the int8 pose error against f32 by 2.4
 // (FFVO rotation 0.076 -> 0.186 deg, π³-head translation 3x), while narrowing only the rest
 // left it unchanged (0.065 deg; docs/perf_gemm.md "Narrow int8 weights").
+// FFVO_INT8_NARROW=all narrows these too (a diagnostic: it reproduces that measurement).
 bool narrowing_allowed(const std::string& layer) {
-  return layer.rfind("pose_decoder.", 0) != 0 && layer.rfind("camera_decoder.", 0) != 0;
+  static const bool all = [] {
+    const char* s = std::getenv("FFVO_INT8_NARROW");
+    return s && std::string(s) == "all";
+  }();
+  return all || (layer.rfind("pose_decoder.", 0) != 0 && layer.rfind("camera_decoder.", 0) != 0);
 }
 
 class Binder {

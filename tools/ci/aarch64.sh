@@ -39,4 +39,6 @@ cmake --build "$dir" -j"${FFVO_JOBS:-2}" --target test_runtime test_quant test_m
 
 cd "$dir"
 ctest --output-on-failure -j"${FFVO_JOBS:-2}" --timeout 900
-QEMU_CPU=cortex-a53 ctest --output-on-failure -R '^runtime_isa_neon_fp16$' --timeout 900
+# On the A53 the dotprod / fp16 levels are above the CPU and report as skipped; the levels it
+# has run (the detection of a smaller core).
+QEMU_CPU=cortex-a53 ctest --output-on-failure -R '^runtime_isa_(generic|neon|neon_dot|neon_fp16)$' --timeout 900

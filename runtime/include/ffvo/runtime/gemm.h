@@ -121,7 +121,8 @@ PackedLinear view_packed_linear(WeightType t, int64_t n, int64_t k, const void* 
 // weight precision in those columns; activations keep all 8 bits. Non-S8 layers: ffvo::Error.
 PackedLinear narrow_s8_weights(const PackedLinear& w, ThreadPool* pool);
 // Whether loaders should narrow S8 layers on this CPU: FFVO_INT8_NARROW=1 / 0 forces it on or
-// off; by default (auto) on exactly where the int8 GEMM would otherwise run the int16-widening
+// off (the model loader also reads "all": every layer, see model/src/weights.cpp); by default
+// (auto) on exactly where the int8 GEMM would otherwise run the int16-widening
 // kernel, i.e. x86 at the AVX2 level (no AVX-512). Narrow layers give the same int32 sums at
 // every ISA level, so a narrowed model computes alike everywhere.
 bool s8_narrow_preferred();
