@@ -11,6 +11,7 @@
 #include <mutex>
 
 #include "ffvo/runtime/error.h"
+#include "ffvo/runtime/op_counters.h"
 #include "ffvo/runtime/resize.h"
 
 namespace ffvo::model {
@@ -221,8 +222,10 @@ void Model::run_decoder(float* feat, const Geometry& g, const RunOptions& ro) {
   shape.rope = &rope2d_for(g.h, g.w, c.dec_registers, 0, int(d / c.dec_heads));
   for (int i = 0; i < c.dec_depth; ++i) {
     if (i % 2 == 1) {
+      OpPartScope part(OpPart::DecoderGlobal);  // the whole block: its GEMMs and attention
       transformer_block(ctx_, pw.decoder[size_t(i)], shape, x, ld, g.t, g.s, true);
     } else {
+      OpPartScope part(OpPart::DecoderFrame);
       frame_block(pw.decoder[size_t(i)], shape, x, ld, g.t, g.s, ro);
     }
     emit(ro, "dec.block." + std::to_string(i), -1, x, g.t * g.s, d, ld);
@@ -390,23 +393,32 @@ ChunkOutput Model::run(const float* frames, int t, int height, int width, const 
   const int64_t img_size = 3 * pix;
   // Looked up (and cached) here, not in the frames, which may run in parallel.
   const std::vector<float>& pos = pos_embed_for(g.h, g.w);
-  for_each_frame(t, ro, [&](ExecContext& ctx, int f) {
-    StageHook frame_hook;
-    RunOptions fro = ro;
-    if (ro.hook) {  // per-frame encoder stages carry the frame index
-      frame_hook = [&](const std::string& n, int, const float* d, int64_t r, int64_t cols,
-                       int64_t l) { (*ro.hook)(n, f, d, r, cols, l); };
-      fro.hook = &frame_hook;
-    }
-    // The residual stream of the decoder lives in the right half of the features.
-    encode_frame(ctx, frames + f * img_size, g, pos, feat + f * g.s * ld + c.dec_dim, fro);
-  });
+  {
+    OpPartScope enc_part(OpPart::Encoder);  // op counters (bench --roofline); no-op when off
+    for_each_frame(t, ro, [&](ExecContext& ctx, int f) {
+      StageHook frame_hook;
+      RunOptions fro = ro;
+      if (ro.hook) {  // per-frame encoder stages carry the frame index
+        frame_hook = [&](const std::string& n, int, const float* d, int64_t r, int64_t cols,
+                         int64_t l) { (*ro.hook)(n, f, d, r, cols, l); };
+        fro.hook = &frame_hook;
+      }
+      // The residual stream of the decoder lives in the right half of the features.
+      encode_frame(ctx, frames + f * img_size, g, pos, feat + f * g.s * ld + c.dec_dim, fro);
+    });
+  }
   const double t1 = now_s();
-  run_decoder(feat, g, ro);
+  run_decoder(feat, g, ro);  // scopes per block: decoder_frame / decoder_global
   const double t2 = now_s();
-  run_heads(feat, g, &out, ro);
+  {
+    OpPartScope part(OpPart::Heads);
+    run_heads(feat, g, &out, ro);
+  }
   const double t3 = now_s();
-  if (cfg.has_pose_decoder) out.poses = pose_decoder(feat, ld, g, &out, ro);
+  if (cfg.has_pose_decoder) {
+    OpPartScope part(OpPart::PoseDecoder);
+    out.poses = pose_decoder(feat, ld, g, &out, ro);
+  }
   const double t4 = now_s();
 
   const std::vector<Pose>& world = (out.poses.empty() || ro.world_from_pi3) ? out.pi3_poses
@@ -446,6 +458,7 @@ std::vector<Pose> Model::run_pose_decoder(const float* features, int t, int h, i
   check_frame_size("pose decoder input", {g.width, g.height}, requirements());
   ctx_.observer = ro.observer;
   arena_->reset();
+  OpPartScope part(OpPart::PoseDecoder);
   auto poses = pose_decoder(features, 2 * c.dec_dim, g, nullptr, ro);
   arena_->reset();
   ctx_.observer = nullptr;

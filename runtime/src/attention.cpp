@@ -14,6 +14,7 @@
 #include "ffvo/runtime/error.h"
 #include "ffvo/runtime/gemm.h"
 #include "ffvo/runtime/half.h"
+#include "ffvo/runtime/op_counters.h"
 #include "ffvo/runtime/thread_pool.h"
 
 namespace ffvo {
@@ -117,6 +118,11 @@ const char* attention_kernel_name(AttnPrecision precision) {
 void attention(const AttentionArgs& a, ThreadPool* pool) {
   check(a);
   if (a.n_q == 0) return;
+  if (op_counting_enabled()) {  // f32 q, k, v read and o written once
+    const uint64_t row = 4 * uint64_t(a.heads) * uint64_t(a.head_dim) * uint64_t(a.batch);
+    count_attention_op(attention_flops(a), row * (2 * uint64_t(a.n_q) + 2 * uint64_t(a.n_kv)),
+                       peak_for_attention(a.precision));
+  }
   if (reference_requested()) {
     attention_reference(a, pool);
     return;

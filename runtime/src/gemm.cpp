@@ -12,6 +12,7 @@
 
 #include "ffvo/runtime/arena.h"
 #include "ffvo/runtime/error.h"
+#include "ffvo/runtime/op_counters.h"
 #include "gemm_kernels.h"
 #include "gemm_kernels_neon.h"
 
@@ -145,6 +146,15 @@ GemmArgs base_args(const PackedLinear& w, float* c, int64_t ldc, const Epilogue&
   return g;
 }
 
+// Bytes one call streams (op_counters.h): the packed weights, the activations (a_bytes), the
+// outputs written (f32 C and / or bf16) and the residual read by the epilogue.
+uint64_t call_bytes(const PackedLinear& w, int64_t m, uint64_t a_bytes, const float* c,
+                    const Epilogue& ep) {
+  const uint64_t mn = uint64_t(m) * uint64_t(w.n());
+  return uint64_t(w.bytes()) + a_bytes + (c ? 4 * mn : 0) + (ep.bf16_out ? 2 * mn : 0) +
+         (ep.residual ? 4 * mn : 0);
+}
+
 void run_q(const QuantizedRows& a, const PackedLinear& w, GemmArgs g, ThreadPool* pool) {
   if (w.type() != WeightType::S8) throw Error("linear_q: layer weights are not s8");
   if (a.k != w.k())
@@ -189,6 +199,9 @@ void linear(const float* a, int64_t lda, int64_t m, const PackedLinear& w, float
                 ", K=" + std::to_string(w.k()) + ")");
   check_output(w, c, ldc, ep);
   if (m == 0) return;
+  if (op_counting_enabled())
+    count_gemm_op(m, w.n(), w.k(), call_bytes(w, m, 4 * uint64_t(m) * uint64_t(w.k()), c, ep),
+                  peak_for_gemm(w));
   GemmArgs g = base_args(w, c, ldc, ep);
   Arena& arena = scratch();
   arena.reset();
@@ -232,7 +245,11 @@ void linear_q(const QuantizedRows& a, const PackedLinear& w, float* c, int64_t l
               const Epilogue& ep, ThreadPool* pool) {
   if (w.empty()) throw Error("linear_q: layer is not packed");
   check_output(w, c, ldc, ep);
-  run_q(a, w, base_args(w, c, ldc, ep), pool);
+  run_q(a, w, base_args(w, c, ldc, ep), pool);  // checks a against w
+  if (op_counting_enabled() && a.m > 0)  // u8 rows + per-row scale and zero point
+    count_gemm_op(a.m, w.n(), w.k(),
+                  call_bytes(w, a.m, uint64_t(a.m) * (uint64_t(a.k_padded) + 8), c, ep),
+                  peak_for_gemm(w));
 }
 
 void linear_q_s32(const QuantizedRows& a, const PackedLinear& w, int32_t* acc, int64_t ld_acc,

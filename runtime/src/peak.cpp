@@ -4,9 +4,12 @@
 // baseline loop (mulps / addps on xmm, SSE2) is here, as it needs no ISA flags.
 #include "ffvo/runtime/peak.h"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstring>
+#include <memory>
+#include <new>
 #include <thread>
 #include <vector>
 
@@ -219,6 +222,58 @@ double measure_peak(PeakKind k, int threads, double seconds) {
   double total = 0;
   for (double o : ops) total += o;
   return dt > 0 ? total / dt * 1e-9 : 0.0;
+}
+
+double measure_read_bandwidth_gbs(int threads, size_t bytes) {
+  using clock = std::chrono::steady_clock;
+  const size_t n = bytes / sizeof(uint64_t) / 64 * 64;  // whole cache lines per thread slice
+  if (threads < 1 || n == 0) return 0.0;
+  std::unique_ptr<uint64_t[]> buf(new (std::nothrow) uint64_t[n]);
+  if (!buf) return 0.0;
+  const size_t per = (n / size_t(threads) + 7) / 8 * 8;
+  // Runs fn(t, lo, hi) on `threads` threads at once (a spin barrier); returns the seconds from
+  // the release to the last thread's end.
+  auto run = [&](auto&& fn) {
+    std::atomic<int> ready{0};
+    std::vector<clock::time_point> end(static_cast<size_t>(threads));
+    clock::time_point start;
+    auto body = [&](int t) {
+      if (ready.fetch_add(1) + 1 == threads) start = clock::now();
+      while (ready.load() < threads) std::this_thread::yield();
+      const size_t lo = std::min(n, size_t(t) * per), hi = std::min(n, lo + per);
+      fn(lo, hi);
+      end[size_t(t)] = clock::now();
+    };
+    std::vector<std::thread> pool;
+    pool.reserve(size_t(threads - 1));
+    for (int t = 1; t < threads; ++t) pool.emplace_back(body, t);
+    body(0);
+    for (std::thread& th : pool) th.join();
+    clock::time_point last = start;
+    for (const clock::time_point& e : end) last = std::max(last, e);
+    return std::chrono::duration<double>(last - start).count();
+  };
+  // First touch from the reading threads (pages land on their nodes), then the timed passes.
+  run([&](size_t lo, size_t hi) {
+    for (size_t i = lo; i < hi; ++i) buf[i] = i;
+  });
+  std::atomic<uint64_t> sink{0};
+  double best = 0;
+  for (int pass = 0; pass < 4; ++pass) {
+    const double dt = run([&](size_t lo, size_t hi) {
+      const uint64_t* p = buf.get();
+      uint64_t s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+      for (size_t i = lo; i + 4 <= hi; i += 4) {
+        s0 += p[i];
+        s1 += p[i + 1];
+        s2 += p[i + 2];
+        s3 += p[i + 3];
+      }
+      sink.fetch_add(s0 + s1 + s2 + s3, std::memory_order_relaxed);  // keeps the loop
+    });
+    if (dt > 0) best = std::max(best, double(n * sizeof(uint64_t)) / dt * 1e-9);
+  }
+  return best;
 }
 
 PeakKind peak_for_kernel(const char* name) {

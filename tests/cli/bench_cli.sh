@@ -2,7 +2,8 @@
 # `ffvo bench` on the tiny golden model (f32 and int8 blobs from `ffvo convert`): the JSON summary
 # has every field with sane values (per-frame median >= min > 0, one entry per timed run, peak
 # RSS, the GEMM peak of the blob's compute type), --input / --dump round-trip a frames file to
-# the network outputs, and bad blobs or arguments fail with a clear message naming the problem.
+# the network outputs, --roofline reports every part of the network with the analytic FLOPs of
+# the tiny config, and bad blobs or arguments fail with a clear message naming the problem.
 set -euo pipefail
 ffvo=$1
 src=$(cd "$(dirname "$0")/../.." && pwd)
@@ -53,6 +54,64 @@ INT8_PEAKS = {"amx_int8", "avx512_vnni_u8s8", "avx512_s16", "avx2_u8s8", "avx2_s
 check(sys.argv[1], "int8", 3, 3, 1, INT8_PEAKS, True)
 check(sys.argv[2], "f32", 2, 2, 2, {"none"}, False)
 PY
+
+# --roofline: every part with counted FLOPs, bytes, a positive finite bound, the measured time and
+# their ratio; the encoder's GEMM and the decoder blocks' attention FLOPs equal the analytic counts
+# of the tiny config (2·M·N·K per layer; 4·n_q·n_kv·dim per attention), T = 3 at 112x42. Two
+# threads: the frame-parallel encoder and heads run their GEMMs on pool workers.
+"$ffvo" bench "$tmp/tiny_int8.ffvo" --frames 3 --width 112 --height 42 --warmup 1 --iters 1 --threads 2 \
+  --roofline --json > "$tmp/roof.json"
+"$py" - "$tmp/roof.json" "$src/tests/data/golden/tiny_ffvo.safetensors" <<'PY'
+import json, math, struct, sys
+j = json.load(open(sys.argv[1]))
+raw = open(sys.argv[2], "rb").read()
+cfg = json.loads(json.loads(raw[8:8 + struct.unpack("<Q", raw[:8])[0]])["__metadata__"]["ffvo_config"])
+r = j["roofline"]
+for k in ["cpu", "threads", "read_bandwidth_gbs", "peaks", "parts", "total"]:
+    assert k in r, f"roofline lacks {k}: {r}"
+assert r["read_bandwidth_gbs"] > 0 and r["cpu"], r
+assert r["peaks"] and all(p["gops"] > 0 for p in r["peaks"].values()), r["peaks"]
+parts = ["encoder", "decoder_frame", "decoder_global", "heads", "pose_decoder", "other"]
+assert set(r["parts"]) == set(parts), r["parts"].keys()
+fields = ["gemm_gflop", "attention_gflop", "mb", "bound_ms", "measured_ms", "ratio", "pct_of_peak", "bound_by"]
+for name in parts[:5] + ["total"]:
+    p = r["total"] if name == "total" else r["parts"][name]
+    miss = [f for f in fields if f not in p]
+    assert not miss, f"{name}: missing {miss}"
+    assert p["gemm_gflop"] > 0 and p["mb"] > 0, (name, p)
+    assert p["bound_ms"] > 0 and math.isfinite(p["bound_ms"]) and p["measured_ms"] > 0, (name, p)
+    assert p["ratio"] >= 0.05 and math.isfinite(p["ratio"]), (name, p)
+    assert abs(p["ratio"] * p["pct_of_peak"] - 100) < 1e-6 * p["ratio"] * p["pct_of_peak"] + 1e-9, (name, p)
+    assert p["bound_by"] in ("compute", "memory"), (name, p)
+for name in ["encoder", "decoder_frame", "decoder_global", "pose_decoder"]:
+    assert r["parts"][name]["attention_gflop"] > 0, (name, r["parts"][name])
+tot = r["total"]
+for f in ["gemm_gflop", "attention_gflop", "mb"]:
+    s = sum(r["parts"][n][f] for n in parts)
+    assert abs(tot[f] - s) <= 1e-9 * s + 1e-12, (f, tot[f], s)
+assert abs(tot["bound_ms"] - sum(r["parts"][n]["bound_ms"] or 0 for n in parts)) < 1e-6 * tot["bound_ms"], tot
+assert sum(r["parts"][n]["measured_ms"] for n in parts) <= tot["measured_ms"] * (1 + 1e-9) + 1e-6, r
+# Analytic FLOPs of the tiny config.
+T, H, W, p = 3, 42, 112, cfg["patch_size"]
+P = (H // p) * (W // p)
+def block_gemm(rows, d, mlp):  # qkv (3d x d), proj (d x d), fc1 (mlp x d), fc2 (d x mlp)
+    return 2 * rows * (3 * d * d + d * d + mlp * d + d * mlp)
+s_enc, d_enc = 1 + cfg["enc_registers"] + P, cfg["enc_dim"]
+enc = T * (2 * P * d_enc * 3 * p * p + cfg["enc_depth"] * block_gemm(s_enc, d_enc, cfg["enc_mlp_dim"]))
+got = r["parts"]["encoder"]["gemm_gflop"] * 1e9
+assert abs(got - enc) < 0.5, f"encoder GEMM FLOPs {got} != analytic {enc}"
+enc_attn = T * cfg["enc_depth"] * 4 * s_enc * s_enc * d_enc
+assert abs(r["parts"]["encoder"]["attention_gflop"] * 1e9 - enc_attn) < 0.5, r["parts"]["encoder"]
+S, d, nblk = cfg["dec_registers"] + P, cfg["dec_dim"], cfg["dec_depth"] // 2
+dec_gemm = nblk * block_gemm(T * S, d, cfg["dec_mlp_dim"])
+for name, attn in [("decoder_frame", nblk * T * 4 * S * S * d), ("decoder_global", nblk * 4 * (T * S) ** 2 * d)]:
+    q = r["parts"][name]
+    assert abs(q["gemm_gflop"] * 1e9 - dec_gemm) < 0.5, (name, q["gemm_gflop"] * 1e9, dec_gemm)
+    assert abs(q["attention_gflop"] * 1e9 - attn) < 0.5, (name, q["attention_gflop"] * 1e9, attn)
+PY
+out=$("$ffvo" bench "$tmp/tiny_int8.ffvo" --frames 2 --width 112 --height 42 --iters 1 --roofline)
+echo "$out" | grep -q "^  decoder_global " || fail "text roofline lacks the decoder_global row: $out"
+echo "$out" | grep -q "^roofline: .*GB/s" || fail "text roofline lacks the bandwidth line: $out"
 
 # Text output.
 out=$("$ffvo" bench "$tmp/tiny_int8.ffvo" --frames 1 --width 112 --height 42 --iters 1 --no-peak)
@@ -106,6 +165,7 @@ expect_fail 1 "leave out --frames" "$ffvo" bench "$tmp/tiny_f32.ffvo" --input "$
 expect_fail 1 "multiple" "$ffvo" bench "$tmp/tiny_f32.ffvo" --width 113 --height 42 --no-peak
 expect_fail 1 "--iters" "$ffvo" bench "$tmp/tiny_f32.ffvo" --iters 0
 expect_fail 1 "--frames" "$ffvo" bench "$tmp/tiny_f32.ffvo" --frames 0
+expect_fail 1 "leave out --no-peak" "$ffvo" bench "$tmp/tiny_f32.ffvo" --roofline --no-peak
 expect_fail 2 "unknown option --frobnicate" "$ffvo" bench "$tmp/tiny_f32.ffvo" --frobnicate
 expect_fail 2 "need exactly one" "$ffvo" bench
 echo "bench_cli: all checks passed"

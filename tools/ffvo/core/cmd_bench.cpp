@@ -5,6 +5,12 @@
 // on the same threads, right before and after the timed runs (ffvo/runtime/peak.h, the loops
 // the bench/ executables use). A peak far below the machine's idle figure says the timings
 // were taken on busy cores.
+//
+// --roofline (issue 15 §1): one more run after the timed ones with the runtime's op counters on
+// (ffvo/runtime/op_counters.h), and per part of the network (encoder, decoder frame / global
+// blocks, heads, pose decoder, other) its counted GEMM and attention FLOPs and bytes, the lower
+// bound on its time from the peaks of the instruction families its kernels ran and the memory
+// read bandwidth, all measured in this process, the measured time and measured / bound.
 #include <sys/resource.h>
 #include <sys/stat.h>
 
@@ -13,6 +19,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "args.h"
@@ -26,6 +33,7 @@
 #include "ffvo/runtime/error.h"
 #include "ffvo/runtime/gemm.h"
 #include "ffvo/runtime/json.h"
+#include "ffvo/runtime/op_counters.h"
 #include "ffvo/runtime/peak.h"
 #include "ffvo/runtime/thread_pool.h"
 
@@ -118,16 +126,221 @@ std::string fixed(double v, int digits) {
   return b;
 }
 
+// --roofline: the counted run, the peaks its kernels need, the bandwidth, and one row per part.
+struct RooflineRow {
+  std::string part;
+  double gemm_gflop = 0, attn_gflop = 0, mb = 0;
+  double compute_ms = 0, memory_ms = 0, bound_ms = 0, measured_ms = 0;
+  uint64_t gemm_calls = 0, attn_calls = 0;
+  bool bound_ok = false;  // every peak it needs was measured (> 0)
+  double ratio() const { return bound_ok && bound_ms > 0 ? measured_ms / bound_ms : NAN; }
+  // The fraction of the roofline reached: the bounding resource's achieved rate over its peak.
+  double pct_of_peak() const {
+    return bound_ok && bound_ms > 0 && measured_ms > 0 ? 100.0 * bound_ms / measured_ms : NAN;
+  }
+  const char* bound_by() const {
+    if (!bound_ok || bound_ms <= 0) return "-";
+    return compute_ms >= memory_ms ? "compute" : "memory";
+  }
+};
+
+struct Roofline {
+  std::string cpu;
+  int threads = 0;
+  double bandwidth_gbs = 0;
+  std::vector<std::pair<PeakKind, double>> peaks;  // G(FL)OP/s of every family the run used
+  std::vector<std::pair<PeakKind, uint64_t>> gemm_flops, attn_flops;  // per family, all parts
+  std::vector<RooflineRow> rows;  // the parts, then "total"
+};
+
+// The order of the report; "other" (outside every scope) last.
+constexpr OpPart kRooflineParts[] = {OpPart::Encoder, OpPart::DecoderFrame, OpPart::DecoderGlobal,
+                                     OpPart::Heads, OpPart::PoseDecoder, OpPart::Other};
+
+Roofline measure_roofline(model::Model& net, const BenchFrames& in, int threads,
+                          const PeakChoice& gemm_pk, double gemm_peak_gops) {
+  Roofline r;
+  r.cpu = cpu_features().brand.empty() ? std::string("unknown CPU") : cpu_features().brand;
+  r.threads = threads;
+  set_op_counting(true);
+  reset_op_counters();
+  double wall = 0;
+  try {
+    const double w0 = now_s();
+    net.run(in.chw.data(), in.t, in.height, in.width);
+    wall = now_s() - w0;
+  } catch (...) {
+    set_op_counting(false);
+    throw;
+  }
+  set_op_counting(false);
+  OpPartCounts counts[kOpPartCount];
+  for (int p = 0; p < kOpPartCount; ++p) counts[p] = op_counters(OpPart(p));
+
+  // The peak of every instruction family that ran FLOPs; the timed runs' GEMM peak is reused.
+  uint64_t by_kind_gemm[kPeakKindCount] = {}, by_kind_attn[kPeakKindCount] = {};
+  for (const OpPartCounts& c : counts)
+    for (int k = 0; k < kPeakKindCount; ++k) {
+      by_kind_gemm[k] += c.gemm_flops_by_peak[k];
+      by_kind_attn[k] += c.attn_flops_by_peak[k];
+    }
+  double peak[kPeakKindCount] = {};
+  for (int k = 0; k < kPeakKindCount; ++k) {
+    if (by_kind_gemm[k] == 0 && by_kind_attn[k] == 0) continue;
+    const PeakKind kind = PeakKind(k);
+    if (gemm_pk.runs && kind == gemm_pk.kind && gemm_peak_gops > 0)
+      peak[k] = gemm_peak_gops;
+    else
+      peak[k] = peak_available(kind) ? measure_peak(kind, threads) : 0.0;
+    r.peaks.push_back({kind, peak[k]});
+    if (by_kind_gemm[k]) r.gemm_flops.push_back({kind, by_kind_gemm[k]});
+    if (by_kind_attn[k]) r.attn_flops.push_back({kind, by_kind_attn[k]});
+  }
+  r.bandwidth_gbs = measure_read_bandwidth_gbs(threads);
+
+  auto make_row = [&](const std::string& name, const OpPartCounts& c) {
+    RooflineRow row;
+    row.part = name;
+    row.gemm_gflop = 1e-9 * double(c.gemm_flops);
+    row.attn_gflop = 1e-9 * double(c.attn_flops);
+    const double bytes = double(c.gemm_bytes) + double(c.attn_bytes);
+    row.mb = 1e-6 * bytes;
+    row.gemm_calls = c.gemm_calls;
+    row.attn_calls = c.attn_calls;
+    row.bound_ok = r.bandwidth_gbs > 0;
+    double compute_s = 0;
+    for (int k = 0; k < kPeakKindCount; ++k) {
+      const double f = double(c.gemm_flops_by_peak[k]) + double(c.attn_flops_by_peak[k]);
+      if (f == 0) continue;
+      if (peak[k] > 0) compute_s += f / (peak[k] * 1e9);
+      else row.bound_ok = false;
+    }
+    row.compute_ms = 1e3 * compute_s;
+    row.memory_ms = r.bandwidth_gbs > 0 ? 1e3 * bytes / (r.bandwidth_gbs * 1e9) : 0;
+    row.bound_ms = std::max(row.compute_ms, row.memory_ms);
+    return row;
+  };
+  double parts_s = 0;
+  OpPartCounts total;
+  for (OpPart p : kRooflineParts) {
+    const OpPartCounts& c = counts[int(p)];
+    RooflineRow row = make_row(op_part_name(p), c);
+    if (p == OpPart::Other) {
+      row.measured_ms = 1e3 * std::max(0.0, wall - parts_s);  // the rest of the forward
+    } else {
+      row.measured_ms = 1e3 * c.seconds;
+      parts_s += c.seconds;
+    }
+    r.rows.push_back(row);
+    total.gemm_flops += c.gemm_flops;
+    total.gemm_bytes += c.gemm_bytes;
+    total.gemm_calls += c.gemm_calls;
+    total.attn_flops += c.attn_flops;
+    total.attn_bytes += c.attn_bytes;
+    total.attn_calls += c.attn_calls;
+  }
+  // The total's bound is the sum of the parts' bounds (each part is bounded on its own).
+  RooflineRow tot = make_row("total", total);
+  tot.compute_ms = tot.memory_ms = tot.bound_ms = 0;
+  for (const RooflineRow& row : r.rows) {
+    tot.compute_ms += row.compute_ms;
+    tot.memory_ms += row.memory_ms;
+    tot.bound_ms += row.bound_ms;
+    tot.bound_ok = tot.bound_ok && (row.bound_ok || row.bound_ms == 0);
+  }
+  tot.measured_ms = 1e3 * wall;
+  r.rows.push_back(tot);
+  return r;
+}
+
+Json finite_or_null(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+
+Json roofline_json(const Roofline& r) {
+  Json j = Json::object();
+  j["cpu"] = r.cpu;
+  j["threads"] = r.threads;
+  j["read_bandwidth_gbs"] = finite_or_null(r.bandwidth_gbs);
+  Json peaks = Json::object();
+  for (const auto& [kind, gops] : r.peaks) {
+    Json p = Json::object();
+    p["instructions"] = peak_kind_instructions(kind);
+    p["gops"] = gops > 0 ? Json(gops) : Json(nullptr);
+    uint64_t g = 0, at = 0;
+    for (const auto& [k, f] : r.gemm_flops) if (k == kind) g = f;
+    for (const auto& [k, f] : r.attn_flops) if (k == kind) at = f;
+    p["gemm_gflop"] = 1e-9 * double(g);
+    p["attention_gflop"] = 1e-9 * double(at);
+    peaks[peak_kind_name(kind)] = p;
+  }
+  j["peaks"] = peaks;
+  auto row_json = [](const RooflineRow& row) {
+    Json o = Json::object();
+    o["gemm_gflop"] = row.gemm_gflop;
+    o["attention_gflop"] = row.attn_gflop;
+    o["mb"] = row.mb;
+    o["gemm_calls"] = row.gemm_calls;
+    o["attention_calls"] = row.attn_calls;
+    o["compute_ms"] = row.compute_ms;
+    o["memory_ms"] = row.memory_ms;
+    o["bound_ms"] = row.bound_ok ? Json(row.bound_ms) : Json(nullptr);
+    o["measured_ms"] = row.measured_ms;
+    o["ratio"] = finite_or_null(row.ratio());
+    o["pct_of_peak"] = finite_or_null(row.pct_of_peak());
+    o["bound_by"] = row.bound_by();
+    return o;
+  };
+  Json parts = Json::object();
+  for (size_t i = 0; i + 1 < r.rows.size(); ++i) parts[r.rows[i].part] = row_json(r.rows[i]);
+  j["parts"] = parts;
+  j["total"] = row_json(r.rows.back());
+  return j;
+}
+
+std::string cell(double v, int digits, int width) {
+  char b[64];
+  if (std::isfinite(v)) std::snprintf(b, sizeof b, "%*.*f", width, digits, v);
+  else std::snprintf(b, sizeof b, "%*s", width, "-");
+  return b;
+}
+
+void print_roofline(const Roofline& r) {
+  std::printf("roofline:   %s, %d threads; memory read bandwidth %.1f GB/s\n", r.cpu.c_str(),
+              r.threads, r.bandwidth_gbs);
+  for (const auto& [kind, gops] : r.peaks) {
+    uint64_t g = 0, at = 0;
+    for (const auto& [k, f] : r.gemm_flops) if (k == kind) g = f;
+    for (const auto& [k, f] : r.attn_flops) if (k == kind) at = f;
+    std::printf("  peak %-13s %-50s %6.1f G/s (%s GFLOP GEMM, %s GFLOP attention)\n",
+                peak_kind_name(kind), peak_kind_instructions(kind), gops,
+                fixed(1e-9 * double(g), 3).c_str(), fixed(1e-9 * double(at), 3).c_str());
+  }
+  std::printf("  %-15s %10s %10s %9s %9s %11s %7s %7s  %s\n", "part", "GEMM GFLOP", "attn GFLOP",
+              "MB", "bound ms", "measured ms", "ratio", "% peak", "bound by");
+  for (const RooflineRow& row : r.rows) {
+    std::printf("  %-15s %s %s %s %s %s %s %s  %s\n", row.part.c_str(),
+                cell(row.gemm_gflop, 3, 10).c_str(), cell(row.attn_gflop, 3, 10).c_str(),
+                cell(row.mb, 1, 9).c_str(), cell(row.bound_ok ? row.bound_ms : NAN, 2, 9).c_str(),
+                cell(row.measured_ms, 2, 11).c_str(), cell(row.ratio(), 2, 7).c_str(),
+                cell(row.pct_of_peak(), 1, 7).c_str(), row.bound_by());
+  }
+  std::printf("  bound = max(sum of FLOPs / peak of the kernel family that ran them, bytes / bandwidth),\n"
+              "  total bound = sum of the parts' bounds; ratio = measured / bound; %% peak = 100 * bound /\n"
+              "  measured; other = the rest of the forward (outside the parts' scopes)\n");
+}
+
 int cmd_bench(int argc, char** argv) {
   Args a(
       "ffvo bench MODEL.ffvo [--frames T] [--width W] [--height H] [--warmup N] [--iters N]\n"
-      "           [--threads N] [--attention auto|f32|bf16] [--no-peak] [--json]\n"
+      "           [--threads N] [--attention auto|f32|bf16] [--no-peak] [--roofline] [--json]\n"
       "Runs the network on T synthetic frames (smooth moving colour patterns) of W x H: warm-up\n"
       "runs, then timed runs; reports per-frame ms (median, min), the stage split, peak RSS and\n"
       "this CPU's GEMM peak measured in the same process before and after the timed runs.\n"
+      "--roofline adds one counted run: per part of the network its FLOPs and bytes, the lower\n"
+      "bound on its time from this CPU's measured peaks and memory bandwidth, and measured / bound.\n"
       "examples:\n"
       "  ffvo bench model_int8.ffvo --frames 8 --threads 2\n"
       "  ffvo bench model_f32.ffvo --width 224 --height 70 --iters 5 --json > bench.json\n"
+      "  ffvo bench model_int8.ffvo --frames 8 --width 224 --height 70 --roofline\n"
       "  ffvo bench model_int8.ffvo --input frames.safetensors --dump outputs.safetensors");
   a.option("frames", "1", "T, frames per chunk");
   a.option("width", "518", "frame width (a multiple of the patch size)");
@@ -144,6 +357,10 @@ int cmd_bench(int argc, char** argv) {
            "synthetic ones; sets T, W and H");
   a.option("dump", "", "write the last run's outputs (local_points, conf, poses, pi3_poses) here");
   a.flag("no-peak", "skip the in-process peak measurement");
+  a.flag("roofline",
+         "one more run with op counters: per part FLOPs, bytes, the bound from this CPU's peaks "
+         "and memory bandwidth, measured time and measured / bound (needs the peaks: not with "
+         "--no-peak)");
   a.flag("json", "print one JSON document instead of text");
   int code = 0;
   if (!a.parse(argc, argv, &code)) return code;
@@ -171,6 +388,8 @@ int cmd_bench(int argc, char** argv) {
   if (iters < 1) throw Error("--iters: must be at least 1, got " + std::to_string(iters));
   if (threads_opt < 0) throw Error("--threads: must be >= 0, got " + std::to_string(threads_opt));
   if (seed < 0) throw Error("--seed: must be >= 0, got " + std::to_string(seed));
+  if (a.has("roofline") && a.has("no-peak"))
+    throw Error("--roofline needs the in-process peak measurements: leave out --no-peak");
   const std::string attn = a.str("attention");
   if (attn != "auto" && attn != "f32" && attn != "bf16")
     throw Error("--attention: '" + attn + "' is not one of auto, f32, bf16");
@@ -216,6 +435,9 @@ int cmd_bench(int argc, char** argv) {
   const double peak_after = measure_peak_gops(pk, threads);
   if (!finite)
     throw Error(blob + ": the network produced non-finite outputs on the synthetic frames");
+  const bool roofline = a.has("roofline");
+  const Roofline rf = roofline ? measure_roofline(net, in, threads, pk, 0.5 * (peak_before + peak_after))
+                               : Roofline{};
 
   const Summary chunk = summarize(chunk_s);
   const double per_frame_median_ms = 1e3 * chunk.median / t, per_frame_min_ms = 1e3 * chunk.min / t;
@@ -278,6 +500,7 @@ int cmd_bench(int argc, char** argv) {
     }
     peak["threads"] = threads;
     j["gemm_peak"] = peak;
+    if (roofline) j["roofline"] = roofline_json(rf);
     std::printf("%s\n", j.dump(2).c_str());
     return kExitOk;
   }
@@ -309,6 +532,7 @@ int cmd_bench(int argc, char** argv) {
   else
     std::printf("GEMM peak:  not measured (%s)\n",
                 a.has("no-peak") ? "--no-peak" : "this CPU lacks the peak loop's ISA");
+  if (roofline) print_roofline(rf);
   return kExitOk;
 }
 

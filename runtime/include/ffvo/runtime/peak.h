@@ -11,6 +11,7 @@
 // The cores are often shared (CI machines, vehicles): measure the peak in the same process,
 // on the same threads, right before and after the timed work, and report the ratio.
 #pragma once
+#include <cstddef>
 #include <cstdint>
 
 #include "ffvo/runtime/attention.h"
@@ -58,6 +59,13 @@ double run_peak_loop(PeakKind k, int64_t iters);
 // iteration count is calibrated on one thread, then all threads start together. 0 where the
 // loop is not available.
 double measure_peak(PeakKind k, int threads, double seconds = 0.2);
+
+// Memory read bandwidth in GB/s (1e9 bytes/s): `threads` threads stream-read disjoint slices of
+// one buffer of `bytes` (default 256 MiB, far beyond the last-level cache), a few passes, the
+// best pass counts. The memory term of a roofline bound (ffvo bench --roofline). Generic code
+// (a summing loop the compiler vectorizes at the baseline ISA); 0 for threads < 1 or a buffer
+// that cannot be allocated.
+double measure_read_bandwidth_gbs(int threads, size_t bytes = size_t(256) << 20);
 
 // The peak of the instruction family a kernel computes with, from its name (gemm_kernel_name,
 // attention_kernel_name). Generic / reference code maps to the architecture's baseline loop
