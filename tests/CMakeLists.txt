@@ -97,6 +97,8 @@ if(NOT FFVO_RUNTIME_ONLY)
   foreach(t ${cli_tests})
     get_filename_component(n ${t} NAME_WE)
     add_test(NAME cli_${n} COMMAND bash ${t} $<TARGET_FILE:ffvo> ${FFVO_SHARED_DIR})
+    # 77: the script needs ../shared and this clone has none (tests/common/needs_shared.sh).
+    set_tests_properties(cli_${n} PROPERTIES SKIP_RETURN_CODE 77)
   endforeach()
 endif()
 

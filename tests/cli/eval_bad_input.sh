@@ -4,6 +4,8 @@
 # usage: eval_bad_input.sh FFVO_BINARY SHARED_DIR
 set -uo pipefail
 FFVO=$1; SHARED=$2
+. "$(dirname "$0")/../common/needs_shared.sh"
+needs_shared "$SHARED" data
 D=$SHARED/data/evo_test_data/test/data
 T=$(mktemp -d); trap 'rm -rf "$T"' EXIT
 fail=0

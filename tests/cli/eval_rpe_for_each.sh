@@ -6,6 +6,8 @@
 # usage: eval_rpe_for_each.sh FFVO_BINARY SHARED_DIR
 set -euo pipefail
 FFVO=$1; SHARED=$2
+. "$(dirname "$0")/../common/needs_shared.sh"
+needs_shared "$SHARED" data
 D=$SHARED/data/evo_test_data/test/data/res_files
 B=$(cd "$(dirname "$0")/../data/postopt/evo_bag" && pwd)
 T=$(mktemp -d); trap 'rm -rf "$T"' EXIT

@@ -5,6 +5,8 @@
 # usage: postopt_chunks.sh FFVO_BINARY SHARED_DIR
 set -uo pipefail
 FFVO=$1; SHARED=$2
+. "$(dirname "$0")/../common/needs_shared.sh"
+needs_shared "$SHARED" data
 GT=$SHARED/data/kitti_odom_eval/dataset/kitti_odom/gt_poses/04.txt
 T=$(mktemp -d); trap 'rm -rf "$T"' EXIT
 fail=0

@@ -4,6 +4,8 @@
 # top-down one must be byte-identical across two runs (OSMesa llvmpipe is deterministic).
 set -eu
 FFVO="$1"
+. "$(dirname "$0")/../common/needs_shared.sh"
+needs_shared "$2" data/kitti_odom_eval/dataset/kitti_odom/gt_poses/00.txt
 GT="$2/data/kitti_odom_eval/dataset/kitti_odom/gt_poses/00.txt"
 TMP="$(mktemp -d)"
 trap 'rm -rf "$TMP"' EXIT

@@ -8,11 +8,13 @@
 #include "ffvo/model/config.h"
 #include "ffvo/model/schema.h"
 #include "ffvo/runtime/error.h"
+#include "../common/shared_data.h"
 
 namespace ffvo::model {
 namespace {
 
 TEST(Schema, FullConfigMatchesThePi3StateDictList) {
+  FFVO_REQUIRE_SHARED("spec/pi3_state_dict.tsv");
   std::ifstream in(std::string(FFVO_SHARED_DIR) + "/spec/pi3_state_dict.tsv");
   ASSERT_TRUE(in) << "spec/pi3_state_dict.tsv not found";
   std::map<std::string, std::string> want;

@@ -20,6 +20,7 @@
 #include "ffvo/postopt/kitti_odom_eval.h"
 #include "ffvo/postopt/metrics.h"
 #include "ffvo/runtime/json.h"
+#include "../common/shared_data.h"
 
 using namespace ffvo::postopt;
 
@@ -86,6 +87,7 @@ void check_evo_result(const std::string& zip_name, const std::vector<double>& er
 }  // namespace
 
 TEST(EvalPublished, EvoApeKitti00OrbAndSptam) {
+  FFVO_REQUIRE_SHARED("data");
   Trajectory gt = read_kitti(kEvo + "KITTI_00_gt.txt");
   for (auto [est_file, zip] : {std::pair{"KITTI_00_ORB.txt", "orb_ape"}, {"KITTI_00_SPTAM.txt", "sptam_ape"}}) {
     Trajectory est = read_kitti(kEvo + est_file);
@@ -95,6 +97,7 @@ TEST(EvalPublished, EvoApeKitti00OrbAndSptam) {
 }
 
 TEST(EvalPublished, EvoRpe10mConsecutiveKitti00) {
+  FFVO_REQUIRE_SHARED("data");
   Trajectory gt = read_kitti(kEvo + "KITTI_00_gt.txt");
   for (auto [est_file, zip] : {std::pair{"KITTI_00_ORB.txt", "orb_rpe"}, {"KITTI_00_SPTAM.txt", "sptam_rpe"}}) {
     Trajectory est = read_kitti(kEvo + est_file);
@@ -110,6 +113,7 @@ TEST(EvalPublished, EvoRpe10mConsecutiveKitti00) {
 // saved number is the mean translation RPE. The zip holds the bins (seconds_from_start.npz), the
 // means (error_array.npz) and stats.json {bin: mean}; info.json names the estimate topic.
 TEST(EvalPublished, EvoRpeForEachRosExampleBag) {
+  FFVO_REQUIRE_SHARED("data");
   const std::string bag = std::string(FFVO_TEST_DATA) + "/postopt/evo_bag/";
   Trajectory gt_all = read_tum(bag + "groundtruth.tum");
   for (auto [topic, zip] : {std::pair{"ORB-SLAM", "orb_rpe-for-each"}, {"S-PTAM", "sptam_rpe-for-each"}}) {
@@ -138,6 +142,7 @@ TEST(EvalPublished, EvoRpeForEachRosExampleBag) {
 }
 
 TEST(EvalPublished, KittiDevkitOrbSlam2ByteForByte) {
+  FFVO_REQUIRE_SHARED("data");
   std::vector<KittiSegment> all;
   for (int seq = 11; seq <= 21; ++seq) {
     std::string nn = std::to_string(seq);
@@ -161,6 +166,7 @@ TEST(EvalPublished, KittiDevkitOrbSlam2ByteForByte) {
 }
 
 TEST(EvalPublished, KittiOdomEvalExample0) {
+  FFVO_REQUIRE_SHARED("data");
   ffvo::Json want = ffvo::Json::parse(slurp(std::string(FFVO_TEST_DATA) + "/postopt/kitti_odom_eval_example_0.json"));
   const std::string root = kShared + "/data/kitti_odom_eval/";
   for (const auto& [seq, w] : want.at("sequences").as_object()) {

@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "ffvo/runtime/error.h"
+#include "../common/shared_data.h"
 
 using namespace ffvo::postopt;
 
@@ -41,6 +42,7 @@ std::string error_of(F&& f) {
 }  // namespace
 
 TEST(TrajectoryIo, ReadsSharedFilesCompletely) {
+  FFVO_REQUIRE_SHARED("data");
   EXPECT_EQ(read_kitti(kEvo + "KITTI_00_gt.txt").size(), 4541u);
   Trajectory tum = read_tum(kEvo + "fr2_desk_groundtruth.txt");
   EXPECT_EQ(tum.size(), 20957u);  // 20960 lines, 3 comment lines
@@ -55,6 +57,7 @@ TEST(TrajectoryIo, ReadsSharedFilesCompletely) {
 }
 
 TEST(TrajectoryIo, GuessesFormats) {
+  FFVO_REQUIRE_SHARED("data");
   EXPECT_EQ(guess_trajectory_format(kEvo + "KITTI_00_ORB.txt"), TrajectoryFormat::kKitti);
   EXPECT_EQ(guess_trajectory_format(kEvo + "fr2_desk_ORB.txt"), TrajectoryFormat::kTum);
   EXPECT_EQ(guess_trajectory_format(kEvo + "V102_groundtruth.csv"), TrajectoryFormat::kEuroc);
@@ -63,6 +66,7 @@ TEST(TrajectoryIo, GuessesFormats) {
 }
 
 TEST(TrajectoryIo, WritersRoundTrip) {
+  FFVO_REQUIRE_SHARED("data");
   Trajectory t = read_tum(kEvo + "freiburg1_xyz-rgbdslam.txt");
   for (auto fmt : {TrajectoryFormat::kKitti, TrajectoryFormat::kTum, TrajectoryFormat::kEuroc}) {
     std::string p = temp_path(std::string("rt.") + trajectory_format_name(fmt));
