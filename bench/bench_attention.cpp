@@ -42,30 +42,6 @@ std::vector<int> parse_ints(const std::string& s) {
   return v;
 }
 
-double cpu_now_s() {
-  timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
-
-// Wall and process-CPU seconds per call (after a warm-up call), over >= min_seconds of wall.
-// On this shared host the wall clock includes the time slices neighbours take; CPU seconds do
-// not, so FLOP per CPU-second (against the peak loop's FLOP per CPU-second) is the steadier
-// efficiency figure. Pool threads that spin while waiting count as CPU time (a fair charge).
-struct Timing { double wall, cpu; };
-template <class F>
-Timing time_call(F&& fn, double min_seconds) {
-  fn();
-  int64_t calls = 0;
-  const double w0 = now_s(), c0 = cpu_now_s();
-  double w = w0;
-  do {
-    fn();
-    ++calls;
-    w = now_s();
-  } while (w - w0 < min_seconds);
-  return {(w - w0) / double(calls), (cpu_now_s() - c0) / double(calls)};
-}
 
 // Single-thread peak in G(FL)OP per CPU-second.
 double peak_per_cpu_second(PeakKind k) {

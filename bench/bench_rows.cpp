@@ -27,34 +27,6 @@
 using namespace ffvo;
 using namespace ffvo_bench;
 
-namespace {
-
-double cpu_now_s() {
-  timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
-
-// Wall and process-CPU seconds per call, after a warm-up call, over >= min_seconds of wall.
-struct Timing {
-  double wall, cpu;
-};
-template <class F>
-Timing time_call(F&& fn, double min_seconds) {
-  fn();
-  int64_t calls = 0;
-  const double w0 = now_s(), c0 = cpu_now_s();
-  double w = w0;
-  do {
-    fn();
-    ++calls;
-    w = now_s();
-  } while (w - w0 < min_seconds);
-  return {(w - w0) / double(calls), (cpu_now_s() - c0) / double(calls)};
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
   int threads = 1, reps = 5;
   int64_t m = 8192, d = 1024;

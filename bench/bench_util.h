@@ -3,6 +3,7 @@
 // where a library lacks the symbol).
 #pragma once
 #include <dlfcn.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -28,6 +29,31 @@ inline double time_per_call(const std::function<void()>& fn, double min_seconds)
     t = now_s();
   } while (t - t0 < min_seconds);
   return (t - t0) / double(calls);
+}
+
+inline double cpu_now_s() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+// Wall and process-CPU seconds per call (after a warm-up call), over >= min_seconds of wall.
+// On a shared host the wall clock includes the time slices neighbours take; CPU seconds do
+// not, so work per CPU-second is the steadier efficiency figure. Pool threads that spin while
+// waiting count as CPU time (a fair charge).
+struct Timing { double wall, cpu; };
+template <class F>
+Timing time_call(F&& fn, double min_seconds) {
+  fn();
+  int64_t calls = 0;
+  const double w0 = now_s(), c0 = cpu_now_s();
+  double w = w0;
+  do {
+    fn();
+    ++calls;
+    w = now_s();
+  } while (w - w0 < min_seconds);
+  return {(w - w0) / double(calls), (cpu_now_s() - c0) / double(calls)};
 }
 
 struct Stats {

@@ -1,7 +1,6 @@
 // Blob -> bound weights, after checking the blob against the config's schema.
 #include "ffvo/model/weights.h"
 
-#include <cstdlib>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -71,11 +70,8 @@ void check_entry(const Blob& blob, const BlobTensor& t, const ExpectedTensor& e)
 // left it unchanged (0.065 deg; docs/perf_gemm.md "Narrow int8 weights").
 // FFVO_INT8_NARROW=all narrows these too (a diagnostic: it reproduces that measurement).
 bool narrowing_allowed(const std::string& layer) {
-  static const bool all = [] {
-    const char* s = std::getenv("FFVO_INT8_NARROW");
-    return s && std::string(s) == "all";
-  }();
-  return all || (layer.rfind("pose_decoder.", 0) != 0 && layer.rfind("camera_decoder.", 0) != 0);
+  return s8_narrow_mode() == S8NarrowMode::All ||
+         (layer.rfind("pose_decoder.", 0) != 0 && layer.rfind("camera_decoder.", 0) != 0);
 }
 
 class Binder {

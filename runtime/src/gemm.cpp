@@ -268,13 +268,19 @@ const char* gemm_kernel_name(const PackedLinear& w) {
   return select_kernel(w.type(), w.type() == WeightType::S8 && w.s8_narrow()).name;
 }
 
-bool s8_narrow_preferred() {
-  static const int forced = [] {
+S8NarrowMode s8_narrow_mode() {
+  static const S8NarrowMode mode = [] {
     const char* s = std::getenv("FFVO_INT8_NARROW");
-    if (!s || !*s || std::string(s) == "auto") return -1;
-    return *s == '0' ? 0 : 1;
+    if (!s || !*s || std::string(s) == "auto") return S8NarrowMode::Auto;
+    if (std::string(s) == "all") return S8NarrowMode::All;
+    return *s == '0' ? S8NarrowMode::Off : S8NarrowMode::On;
   }();
-  if (forced >= 0) return forced == 1;
+  return mode;
+}
+
+bool s8_narrow_preferred() {
+  const S8NarrowMode m = s8_narrow_mode();
+  if (m != S8NarrowMode::Auto) return m != S8NarrowMode::Off;
 #if defined(__x86_64__)
   return active_isa() == Isa::Avx2;
 #else

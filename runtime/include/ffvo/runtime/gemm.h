@@ -120,11 +120,14 @@ PackedLinear view_packed_linear(WeightType t, int64_t n, int64_t k, const void* 
 // already fit are copied unchanged (a layer that fits is copied whole). The cost is one bit of
 // weight precision in those columns; activations keep all 8 bits. Non-S8 layers: ffvo::Error.
 PackedLinear narrow_s8_weights(const PackedLinear& w, ThreadPool* pool);
-// Whether loaders should narrow S8 layers on this CPU: FFVO_INT8_NARROW=1 / 0 forces it on or
-// off (the model loader also reads "all": every layer, see model/src/weights.cpp); by default
-// (auto) on exactly where the int8 GEMM would otherwise run the int16-widening
-// kernel, i.e. x86 at the AVX2 level (no AVX-512). Narrow layers give the same int32 sums at
-// every ISA level, so a narrowed model computes alike everywhere.
+// FFVO_INT8_NARROW, read once: auto (default), 0 (Off), 1 (On), all (On, and loaders narrow
+// the layers they would otherwise keep full-range too: a diagnostic, see model/src/weights.cpp).
+enum class S8NarrowMode : uint8_t { Auto = 0, Off = 1, On = 2, All = 3 };
+S8NarrowMode s8_narrow_mode();
+// Whether loaders should narrow S8 layers on this CPU: forced by Off / On / All; under Auto on
+// exactly where the int8 GEMM would otherwise run the int16-widening kernel, i.e. x86 at the
+// AVX2 level (no AVX-512). Narrow layers give the same int32 sums at every ISA level, so a
+// narrowed model computes alike everywhere.
 bool s8_narrow_preferred();
 
 enum class Activation : uint8_t { None = 0, Gelu = 1 /* exact: 0.5·x·(1+erf(x/√2)) */, Relu = 2 };
