@@ -1,5 +1,10 @@
-// f32 flash attention on AVX2 + FMA (16 ymm registers): tiles of 16 queries (2 ymm), score
-// microkernel 5 keys x 16 queries (10 accumulators), value microkernel 5 dims x 16 queries.
+// f32 flash attention on AVX2 + FMA (16 ymm registers): tiles of 24 queries (3 ymm), score
+// microkernel 4 keys x 24 queries (12 accumulators), value microkernel 4 dims x 24 queries, key
+// blocks of 64 and the lazy base-2 softmax of attn_flash_driver.h. Measured on an AMD EPYC
+// Zen 3 (docs/perf_attention.md, session 6): 16 queries x 128 keys ran at ~55 % of the FMA peak,
+// because the value pass re-read a 32 KiB V block plus 8 KiB of P once per 5 dims, which does
+// not fit the 32 KiB L1; 64 keys keep V (16 KiB), P (6 KiB), Q and O in L1, and 3 query
+// vectors per broadcast cut the loads per FMA from 0.7 to 0.58.
 #include "attn_flash_driver.h"
 #include "attn_kernels.h"
 #include "vmath_avx2.h"
@@ -10,7 +15,8 @@ namespace {
 
 struct Avx2Ops {
   using V = __m256;
-  static constexpr int W = 8, kMaxQV = 2, kRK = 5, kRC = 5, kBlockKeys = 128;
+  static constexpr int W = 8, kMaxQV = 3, kRK = 4, kRC = 4, kBlockKeys = 64;
+  static constexpr bool kLazySoftmax = true;
   static V zero() { return _mm256_setzero_ps(); }
   static V set1(float x) { return _mm256_set1_ps(x); }
   static V load(const float* p) { return _mm256_loadu_ps(p); }
@@ -23,6 +29,9 @@ struct Avx2Ops {
   static V min(V a, V b) { return _mm256_min_ps(a, b); }
   static V fmadd(V a, V b, V c) { return _mm256_fmadd_ps(a, b, c); }
   static V exp(V x) { return v256::exp_ps(x); }
+  static V exp2(V x) { return v256::exp2_ps(x); }
+  static V exp2z(V x) { return v256::exp2z_ps(x); }
+  static bool any_gt(V a, V b) { return _mm256_movemask_ps(_mm256_cmp_ps(a, b, _CMP_GT_OQ)) != 0; }
 };
 
 }  // namespace

@@ -26,6 +26,8 @@
 #include <stdint.h>
 #include <string.h>
 
+#include <type_traits>
+
 #include "ffvo/runtime/attention.h"
 #include "ffvo/runtime/half.h"
 #include "ffvo/runtime/thread_pool.h"
@@ -61,6 +63,74 @@ inline bool tile_key_range(const AttentionArgs& a, int64_t i0, int64_t nq, int64
   }
   *kv0 -= *kv0 % align;
   return true;
+}
+
+// Policies opt into the lazy softmax below with `static constexpr bool kLazySoftmax = true` and
+// two more operations: exp2(x) for x <= kLazyHeadroom + 1 (x below -126 may give any value in
+// [0, 2^-125]: such a p is absorbed by the l >= 1 it is added to), exp2z(x) (exactly 0 for
+// x = -inf, for windowed blocks), and any_gt(a, b) (some lane a > b).
+template <class P, class = void>
+struct LazySoftmax : std::false_type {};
+template <class P>
+struct LazySoftmax<P, std::void_t<decltype(P::kLazySoftmax)>>
+    : std::integral_constant<bool, P::kLazySoftmax> {};
+
+// The running max m may lag the true max by up to 8 (log2 units): p = 2^(c s - c m) <= 256, so
+// O and l are rescaled only when some query's max grows by more than that (a few times per
+// row instead of once per key block), and exp is a base-2 polynomial (FlashAttention-4's
+// trick). The result o = O / l is the same function; only roundings differ.
+constexpr float kLazyHeadroom = 8.0f;
+
+template <class P, int QV>
+void lazy_softmax_block(float scale, bool windowed, int nk, float* s, typename P::V* vm,
+                        typename P::V* vl, float* ot, int hd) {
+  using V = typename P::V;
+  constexpr int W = P::W, QT = QV * W;
+  const V vc = P::set1(scale * 1.44269504088896341f);  // scores to log2 units
+  V bm[QV], lsum[QV], nsm[QV];
+  for (int v = 0; v < QV; ++v) bm[v] = vm[v];
+  for (int j = 0; j < nk; ++j) {
+    for (int v = 0; v < QV; ++v) bm[v] = P::max(bm[v], P::load(s + j * QT + v * W));
+  }
+  bool grow = false;  // some lane's max grew by more than the headroom: rescale now
+  const V head = P::set1(kLazyHeadroom);
+  for (int v = 0; v < QV; ++v) grow |= P::any_gt(P::mul(P::sub(bm[v], vm[v]), vc), head);
+  if (grow) {
+    V alpha[QV];
+    for (int v = 0; v < QV; ++v) {
+      alpha[v] = P::exp2z(P::mul(P::sub(vm[v], bm[v]), vc));
+      vm[v] = bm[v];
+      vl[v] = P::mul(vl[v], alpha[v]);
+    }
+    for (int c = 0; c < hd; ++c) {
+      for (int v = 0; v < QV; ++v) {
+        P::store(ot + c * QT + v * W, P::mul(P::load(ot + c * QT + v * W), alpha[v]));
+      }
+    }
+  }
+  for (int v = 0; v < QV; ++v) {
+    // -m c, capped so that a row still fully masked (m = -FLT_MAX) gives -inf + FLT_MAX = -inf.
+    nsm[v] = P::min(P::mul(P::sub(P::zero(), vm[v]), vc), P::set1(FLT_MAX));
+    lsum[v] = P::zero();
+  }
+  if (windowed) {
+    for (int j = 0; j < nk; ++j) {
+      for (int v = 0; v < QV; ++v) {
+        const V p = P::exp2z(P::fmadd(P::load(s + j * QT + v * W), vc, nsm[v]));
+        lsum[v] = P::add(lsum[v], p);
+        P::store(s + j * QT + v * W, p);
+      }
+    }
+  } else {
+    for (int j = 0; j < nk; ++j) {
+      for (int v = 0; v < QV; ++v) {
+        const V p = P::exp2(P::fmadd(P::load(s + j * QT + v * W), vc, nsm[v]));
+        lsum[v] = P::add(lsum[v], p);
+        P::store(s + j * QT + v * W, p);
+      }
+    }
+  }
+  for (int v = 0; v < QV; ++v) vl[v] = P::add(vl[v], lsum[v]);
 }
 
 template <class P, int QV>
@@ -100,30 +170,34 @@ void flash_tile(const AttentionArgs& a, bool emulate_bf16, int64_t b, int h, int
         }
       }
     }
-    V bm[QV], lsum[QV], nsm[QV], alpha[QV];
-    for (int v = 0; v < QV; ++v) bm[v] = vm[v];
-    for (int j = 0; j < nk; ++j) {
-      for (int v = 0; v < QV; ++v) bm[v] = P::max(bm[v], P::load(s + j * QT + v * W));
-    }
-    for (int v = 0; v < QV; ++v) {
-      alpha[v] = P::exp(P::mul(P::sub(vm[v], bm[v]), vscale));
-      vm[v] = bm[v];
-      // -m' scale, capped so that a row still fully masked (m' = -FLT_MAX) with scale > 1
-      // gives -inf + FLT_MAX = -inf (p = 0), never -inf + inf.
-      nsm[v] = P::min(P::mul(P::sub(P::zero(), bm[v]), vscale), P::set1(FLT_MAX));
-      lsum[v] = P::zero();
-    }
-    for (int j = 0; j < nk; ++j) {
-      for (int v = 0; v < QV; ++v) {
-        const V p = P::exp(P::fmadd(P::load(s + j * QT + v * W), vscale, nsm[v]));
-        lsum[v] = P::add(lsum[v], p);
-        P::store(s + j * QT + v * W, p);
+    if constexpr (LazySoftmax<P>::value) {
+      lazy_softmax_block<P, QV>(a.scale, windowed, nk, s, vm, vl, ot, hd);
+    } else {
+      V bm[QV], lsum[QV], nsm[QV], alpha[QV];
+      for (int v = 0; v < QV; ++v) bm[v] = vm[v];
+      for (int j = 0; j < nk; ++j) {
+        for (int v = 0; v < QV; ++v) bm[v] = P::max(bm[v], P::load(s + j * QT + v * W));
       }
-    }
-    for (int v = 0; v < QV; ++v) vl[v] = P::fmadd(vl[v], alpha[v], lsum[v]);
-    for (int c = 0; c < hd; ++c) {
       for (int v = 0; v < QV; ++v) {
-        P::store(ot + c * QT + v * W, P::mul(P::load(ot + c * QT + v * W), alpha[v]));
+        alpha[v] = P::exp(P::mul(P::sub(vm[v], bm[v]), vscale));
+        vm[v] = bm[v];
+        // -m' scale, capped so that a row still fully masked (m' = -FLT_MAX) with scale > 1
+        // gives -inf + FLT_MAX = -inf (p = 0), never -inf + inf.
+        nsm[v] = P::min(P::mul(P::sub(P::zero(), bm[v]), vscale), P::set1(FLT_MAX));
+        lsum[v] = P::zero();
+      }
+      for (int j = 0; j < nk; ++j) {
+        for (int v = 0; v < QV; ++v) {
+          const V p = P::exp(P::fmadd(P::load(s + j * QT + v * W), vscale, nsm[v]));
+          lsum[v] = P::add(lsum[v], p);
+          P::store(s + j * QT + v * W, p);
+        }
+      }
+      for (int v = 0; v < QV; ++v) vl[v] = P::fmadd(vl[v], alpha[v], lsum[v]);
+      for (int c = 0; c < hd; ++c) {
+        for (int v = 0; v < QV; ++v) {
+          P::store(ot + c * QT + v * W, P::mul(P::load(ot + c * QT + v * W), alpha[v]));
+        }
       }
     }
     if (emulate_bf16) {

@@ -1,5 +1,6 @@
 // Portable flash attention: the same tiled algorithm and microkernel shape as the SIMD levels
-// over a 4-float "vector" the compiler maps to SSE2 registers. exp is std::exp per lane.
+// over a 4-float "vector" the compiler maps to SSE2 registers, with the lazy base-2 softmax;
+// exp2 is std::exp2 per lane.
 #include <cmath>
 
 #include "attn_flash_driver.h"
@@ -34,7 +35,16 @@ struct GenericOps {
   static V min(V a, V b) { FFVO_LANES(a.x[i] < b.x[i] ? a.x[i] : b.x[i]); }
   static V fmadd(V a, V b, V c) { FFVO_LANES(a.x[i] * b.x[i] + c.x[i]); }
   static V exp(V a) { FFVO_LANES(std::exp(a.x[i])); }
+  // The lazy softmax of attn_flash_driver.h (the same algorithm as the AVX2 level).
+  static constexpr bool kLazySoftmax = true;
+  static V exp2(V a) { FFVO_LANES(std::exp2(a.x[i])); }
+  static V exp2z(V a) { FFVO_LANES(std::exp2(a.x[i])); }
 #undef FFVO_LANES
+  static bool any_gt(V a, V b) {
+    for (int i = 0; i < 4; ++i)
+      if (a.x[i] > b.x[i]) return true;
+    return false;
+  }
 };
 
 }  // namespace

@@ -4,6 +4,7 @@
 // pair sums saturate for u8·s8, see gemm_u8s8_s32_6x32c4_avx512.cpp).
 #include <immintrin.h>
 
+
 #include "gemm_epilogue_avx2.h"
 
 namespace ffvo {
@@ -11,6 +12,12 @@ namespace gemm_detail {
 namespace {
 
 enum WKind { kF32 = 0, kF16 = 1, kBf16 = 2 };
+
+// The f32 loop reads one 64-byte line of a 256-byte panel row per k step; Zen 3's stride
+// prefetcher fell behind on it (the FMA loop alone runs at 85 % of peak, the GEMM at 50-60 %).
+// An explicit prefetch 16 rows ahead: +5-10 points of peak on an AMD EPYC Zen 3
+// (docs/perf_gemm.md, session 6).
+constexpr int64_t kPrefetchRows = 16;
 
 template <int MR>
 inline void fma_rows(__m256 (&acc)[MR][2], const float* a, int64_t lda, int64_t kk, __m256 b0,
@@ -31,8 +38,10 @@ void tile16(const float* a, int64_t lda, const uint8_t* wp, int64_t k, int cb, f
   for (int r = 0; r < MR; ++r) acc[r][0] = acc[r][1] = _mm256_setzero_ps();
   if (KIND == kF32) {
     const float* w = reinterpret_cast<const float*>(wp) + cb * 16;
-    for (int64_t kk = 0; kk < k; ++kk, w += 64)
+    for (int64_t kk = 0; kk < k; ++kk, w += 64) {
+      _mm_prefetch(reinterpret_cast<const char*>(w + 64 * kPrefetchRows), _MM_HINT_T0);
       fma_rows<MR>(acc, a, lda, kk, _mm256_load_ps(w), _mm256_load_ps(w + 8));
+    }
   } else if (KIND == kF16) {
     const uint16_t* w = reinterpret_cast<const uint16_t*>(wp) + cb * 16;
     for (int64_t kk = 0; kk < k; ++kk, w += 64)
