@@ -17,6 +17,7 @@ struct Avx2Ops {
   using V = __m256;
   static constexpr int W = 8, kMaxQV = 3, kRK = 4, kRC = 4, kBlockKeys = 64;
   static constexpr bool kLazySoftmax = true;
+  static constexpr int kMultiTiles = 4;  // 96 queries per pass over K and V
   static V zero() { return _mm256_setzero_ps(); }
   static V set1(float x) { return _mm256_set1_ps(x); }
   static V load(const float* p) { return _mm256_loadu_ps(p); }

@@ -216,6 +216,63 @@ void flash_tile(const AttentionArgs& a, bool emulate_bf16, int64_t b, int h, int
   }
 }
 
+// Policies with the lazy softmax may also run kMultiTiles query tiles per task: the tiles walk
+// the key blocks in step, so each K and V block is read from memory once for all of them and
+// from L2 after that. At the pi3 global shape (49,440 keys) the packed K and V of a head are
+// 25 MB, and one tile per pass streamed them from L3 for every 24 queries.
+template <class P, class = void>
+struct MultiTiles : std::integral_constant<int, 1> {};
+template <class P>
+struct MultiTiles<P, std::void_t<decltype(P::kMultiTiles)>>
+    : std::integral_constant<int, P::kMultiTiles> {};
+
+// nsub full tiles of QT = QV * W queries from row i0, without windows; sc[0 .. nsub) their
+// scratch. The arithmetic of every tile is exactly flash_tile's.
+template <class P, int QV>
+void flash_multi_tile(const AttentionArgs& a, bool emulate_bf16, int64_t b, int h, int64_t i0,
+                      int nsub, const typename P::KvWord* kpack, const typename P::KvWord* vpack,
+                      FlashScratch* sc) {
+  using V = typename P::V;
+  constexpr int W = P::W, QT = QV * W, KB = P::kBlockKeys, NT = MultiTiles<P>::value;
+  const int hd = a.head_dim;
+  V vm[NT][QV], vl[NT][QV];
+  float* s[NT];
+  float* ot[NT];
+  for (int t = 0; t < nsub; ++t) {
+    const float* q = a.q + b * a.batch_q + (i0 + int64_t(t) * QT) * a.ld_q + int64_t(h) * hd;
+    P::template pack_q<QV>(q, a.ld_q, QT, hd, emulate_bf16, sc[t]);
+    s[t] = sc[t].s.get<float>(size_t(KB) * QT);
+    ot[t] = sc[t].ot.get<float>(size_t(hd) * QT);
+    memset(ot[t], 0, sizeof(float) * size_t(hd) * QT);
+    for (int v = 0; v < QV; ++v) {
+      vm[t][v] = P::set1(-FLT_MAX);
+      vl[t][v] = P::zero();
+    }
+  }
+  for (int64_t j0 = 0; j0 < a.n_kv; j0 += KB) {
+    const int nk = int(imin<int64_t>(KB, a.n_kv - j0));
+    for (int t = 0; t < nsub; ++t) {
+      P::template qk<QV>(kpack, j0, nk, hd, sc[t], s[t]);
+      lazy_softmax_block<P, QV>(a.scale, false, nk, s[t], vm[t], vl[t], ot[t], hd);
+      if (emulate_bf16) {
+        for (int j = 0; j < nk; ++j) {
+          for (int i = 0; i < QT; ++i) s[t][j * QT + i] = round_bf16(s[t][j * QT + i]);
+        }
+      }
+      P::template pv<QV>(vpack, j0, nk, hd, s[t], sc[t], ot[t]);
+    }
+  }
+  for (int t = 0; t < nsub; ++t) {
+    float* o = a.o + b * a.batch_o + (i0 + int64_t(t) * QT) * a.ld_o + int64_t(h) * hd;
+    alignas(64) float inv[QT];
+    for (int v = 0; v < QV; ++v) P::store(inv + v * W, P::div(P::set1(1.0f), vl[t][v]));
+    for (int64_t i = 0; i < QT; ++i) {
+      float* orow = o + i * a.ld_o;
+      for (int c = 0; c < hd; ++c) orow[c] = ot[t][c * QT + i] * inv[i];
+    }
+  }
+}
+
 // Runs all (batch x head x query tile) tasks of one call: heads are taken in groups (enough
 // query tiles per group to keep every thread busy); a group's K and V are packed in parallel,
 // then its tiles run in parallel. The grouping depends only on the shape, and every tile is
@@ -260,31 +317,48 @@ void flash_schedule(const AttentionArgs& a, int64_t qt_max, int64_t pack_rows, s
 template <class P>
 void flash_run(const AttentionArgs& a, bool emulate_bf16, ThreadPool* pool) {
   using Word = typename P::KvWord;
+  constexpr int QTmax = P::kMaxQV * P::W;
   const int hd = a.head_dim;
   const int n_threads = pool ? imax(1, pool->n_threads()) : 1;
-  ScopedArray<FlashScratch> scratch(static_cast<size_t>(n_threads));
+  // Several tiles per task where the policy has them and no query has a window.
+  const int nt = a.kv_begin ? 1 : MultiTiles<P>::value;
+  ScopedArray<FlashScratch> scratch(static_cast<size_t>(n_threads) * size_t(nt));
   auto pack = [&](int64_t b, int h, int64_t j0, int64_t j1, Word* kp, Word* vp) {
     P::pack_k(a.k + b * a.batch_k + int64_t(h) * hd, a.ld_k, j0, j1, hd, emulate_bf16, kp);
     P::pack_v(a.v + b * a.batch_v + int64_t(h) * hd, a.ld_v, j0, j1, a.n_kv, hd, emulate_bf16, vp);
   };
   auto tile = [&](int64_t b, int h, int64_t i0, int64_t nq, const Word* kp, const Word* vp,
                   int thread) {
-    FlashScratch& sc = scratch[size_t(thread)];
-    switch (int((nq + P::W - 1) / P::W)) {
-      case 1: flash_tile<P, 1>(a, emulate_bf16, b, h, i0, nq, kp, vp, sc); break;
-      case 2:
-        if constexpr (P::kMaxQV >= 2) flash_tile<P, 2>(a, emulate_bf16, b, h, i0, nq, kp, vp, sc);
-        break;
-      case 3:
-        if constexpr (P::kMaxQV >= 3) flash_tile<P, 3>(a, emulate_bf16, b, h, i0, nq, kp, vp, sc);
-        break;
-      default:
-        if constexpr (P::kMaxQV >= 4) flash_tile<P, 4>(a, emulate_bf16, b, h, i0, nq, kp, vp, sc);
-        break;
+    FlashScratch* sc = &scratch[size_t(thread) * size_t(nt)];
+    if constexpr (MultiTiles<P>::value > 1) {
+      const int nfull = int(nq / QTmax);
+      if (nt > 1 && nfull > 1) {
+        flash_multi_tile<P, P::kMaxQV>(a, emulate_bf16, b, h, i0, nfull, kp, vp, sc);
+        i0 += int64_t(nfull) * QTmax;
+        nq -= int64_t(nfull) * QTmax;
+        if (nq == 0) return;
+      }
+    }
+    while (nq > 0) {  // one tile at a time (all of them where nt == 1)
+      const int64_t n = imin<int64_t>(nq, QTmax);
+      switch (int((n + P::W - 1) / P::W)) {
+        case 1: flash_tile<P, 1>(a, emulate_bf16, b, h, i0, n, kp, vp, *sc); break;
+        case 2:
+          if constexpr (P::kMaxQV >= 2) flash_tile<P, 2>(a, emulate_bf16, b, h, i0, n, kp, vp, *sc);
+          break;
+        case 3:
+          if constexpr (P::kMaxQV >= 3) flash_tile<P, 3>(a, emulate_bf16, b, h, i0, n, kp, vp, *sc);
+          break;
+        default:
+          if constexpr (P::kMaxQV >= 4) flash_tile<P, 4>(a, emulate_bf16, b, h, i0, n, kp, vp, *sc);
+          break;
+      }
+      i0 += n;
+      nq -= n;
     }
   };
-  flash_schedule<Word>(a, P::kMaxQV * P::W, a.n_kv, P::k_words(a.n_kv, hd), P::v_words(a.n_kv, hd),
-                       pool, pack, tile);
+  flash_schedule<Word>(a, int64_t(nt) * QTmax, a.n_kv, P::k_words(a.n_kv, hd),
+                       P::v_words(a.n_kv, hd), pool, pack, tile);
 }
 
 // The f32 microkernels, generic over the vector operations of P (used by the generic, avx2 and

@@ -37,6 +37,7 @@ struct GenericOps {
   static V exp(V a) { FFVO_LANES(std::exp(a.x[i])); }
   // The lazy softmax of attn_flash_driver.h (the same algorithm as the AVX2 level).
   static constexpr bool kLazySoftmax = true;
+  static constexpr int kMultiTiles = 4;
   static V exp2(V a) { FFVO_LANES(std::exp2(a.x[i])); }
   static V exp2z(V a) { FFVO_LANES(std::exp2(a.x[i])); }
 #undef FFVO_LANES
