@@ -44,14 +44,17 @@ void tile16(const float* a, int64_t lda, const uint8_t* wp, int64_t k, int cb, f
     }
   } else if (KIND == kF16) {
     const uint16_t* w = reinterpret_cast<const uint16_t*>(wp) + cb * 16;
-    for (int64_t kk = 0; kk < k; ++kk, w += 64)
+    for (int64_t kk = 0; kk < k; ++kk, w += 64) {
+      _mm_prefetch(reinterpret_cast<const char*>(w + 64 * kPrefetchRows), _MM_HINT_T0);
       fma_rows<MR>(acc, a, lda, kk, _mm256_cvtph_ps(_mm_load_si128(reinterpret_cast<const __m128i*>(w))),
                    _mm256_cvtph_ps(_mm_load_si128(reinterpret_cast<const __m128i*>(w + 8))));
+    }
   } else {
     const uint16_t* w = reinterpret_cast<const uint16_t*>(wp) + cb * 32;  // 16 cols × 2
     const __m256i hi = _mm256_set1_epi32(int32_t(0xffff0000u));
     int64_t kk = 0;
     for (; kk < k; kk += 2, w += 128) {
+      _mm_prefetch(reinterpret_cast<const char*>(w + 128 * (kPrefetchRows / 2)), _MM_HINT_T0);
       const __m256i v0 = _mm256_load_si256(reinterpret_cast<const __m256i*>(w));
       const __m256i v1 = _mm256_load_si256(reinterpret_cast<const __m256i*>(w + 16));
       fma_rows<MR>(acc, a, lda, kk, _mm256_castsi256_ps(_mm256_slli_epi32(v0, 16)),
