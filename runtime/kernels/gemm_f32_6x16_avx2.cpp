@@ -6,6 +6,7 @@
 
 
 #include "gemm_epilogue_avx2.h"
+#include "isa_local.h"
 
 namespace ffvo {
 namespace gemm_detail {
@@ -100,9 +101,12 @@ void panel_float(const GemmArgs& g, int64_t p, int64_t m0, int64_t m1) {
 }
 
 // Columns cb*8 .. cb*8+7: 32 bytes (8 cols × 4 k) per k group. Each int32 lane holds half of
-// a column's group (two products); hadd + permute put the halves together at the end.
+// a column's group (two products); hadd + permute put the halves together at the end. The
+// activations come pre-widened to int16 (aw: MR rows of 4 * groups), so a row's 4 values are
+// one 8-byte broadcast load instead of movd + pmovzx + broadcast: on Zen 3 the three ops per row
+// and group outnumbered the vpmaddwd they fed.
 template <int MR>
-void tile8_s8(const uint8_t* a, int64_t lda, const int8_t* w, int64_t groups, int cb, int32_t* out) {
+void tile8_s8(const int16_t* aw, int64_t ldw, const int8_t* w, int64_t groups, int cb, int32_t* out) {
   __m256i acc[MR][2];
 #pragma GCC unroll 6
   for (int r = 0; r < MR; ++r) acc[r][0] = acc[r][1] = _mm256_setzero_si256();
@@ -113,9 +117,9 @@ void tile8_s8(const uint8_t* a, int64_t lda, const int8_t* w, int64_t groups, in
     const __m256i b1 = _mm256_cvtepi8_epi16(_mm256_extracti128_si256(v, 1));
 #pragma GCC unroll 6
     for (int r = 0; r < MR; ++r) {
-      int32_t a4;
-      __builtin_memcpy(&a4, a + r * lda + 4 * q, 4);
-      const __m256i av = _mm256_broadcastq_epi64(_mm_cvtepu8_epi16(_mm_cvtsi32_si128(a4)));
+      long long a4;
+      __builtin_memcpy(&a4, aw + r * ldw + 4 * q, 8);
+      const __m256i av = _mm256_set1_epi64x(a4);
       acc[r][0] = _mm256_add_epi32(acc[r][0], _mm256_madd_epi16(av, b0));
       acc[r][1] = _mm256_add_epi32(acc[r][1], _mm256_madd_epi16(av, b1));
     }
@@ -127,9 +131,24 @@ void tile8_s8(const uint8_t* a, int64_t lda, const int8_t* w, int64_t groups, in
   }
 }
 
+// Rows a[0 .. mr) (kp = 4 * groups bytes each, zero-padded past k as the packing requires) as
+// int16 into aw (mr rows of kp).
+inline void widen_rows(const uint8_t* a, int64_t lda, int mr, int64_t kp, int16_t* aw) {
+  for (int r = 0; r < mr; ++r) {
+    const uint8_t* src = a + r * lda;
+    int16_t* dst = aw + r * kp;
+    int64_t i = 0;
+    for (; i + 16 <= kp; i += 16) {
+      const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(src + i));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + i), _mm256_cvtepu8_epi16(x));
+    }
+    for (; i < kp; ++i) dst[i] = int16_t(src[i]);
+  }
+}
+
 template <int MR>
-void tile_s8(const uint8_t* a, int64_t lda, const int8_t* w, int64_t groups, int32_t* out) {
-  for (int cb = 0; cb < 8; ++cb) tile8_s8<MR>(a, lda, w, groups, cb, out);
+void tile_s8(const int16_t* aw, int64_t ldw, const int8_t* w, int64_t groups, int32_t* out) {
+  for (int cb = 0; cb < 8; ++cb) tile8_s8<MR>(aw, ldw, w, groups, cb, out);
 }
 
 void panel_s8(const GemmArgs& g, int64_t p, int64_t m0, int64_t m1) {
@@ -143,16 +162,19 @@ void panel_s8(const GemmArgs& g, int64_t p, int64_t m0, int64_t m1) {
   const int64_t n0 = p * kPanelN, cols = g.n - n0 < kPanelN ? g.n - n0 : kPanelN;
   alignas(64) int32_t acc[6 * 64];
   alignas(64) float y[6 * 64];
+  const int64_t kp = 4 * groups;
+  isa_local::AlignedBuf wide;
+  int16_t* aw = wide.get<int16_t>(size_t(6 * kp));
   for (int64_t m = m0; m < m1; m += 6) {
     const int mr = m1 - m < 6 ? int(m1 - m) : 6;
-    const uint8_t* am = a + m * g.lda;
+    widen_rows(a + m * g.lda, g.lda, mr, kp, aw);
     switch (mr) {
-      case 6: tile_s8<6>(am, g.lda, w, groups, acc); break;
-      case 5: tile_s8<5>(am, g.lda, w, groups, acc); break;
-      case 4: tile_s8<4>(am, g.lda, w, groups, acc); break;
-      case 3: tile_s8<3>(am, g.lda, w, groups, acc); break;
-      case 2: tile_s8<2>(am, g.lda, w, groups, acc); break;
-      default: tile_s8<1>(am, g.lda, w, groups, acc); break;
+      case 6: tile_s8<6>(aw, kp, w, groups, acc); break;
+      case 5: tile_s8<5>(aw, kp, w, groups, acc); break;
+      case 4: tile_s8<4>(aw, kp, w, groups, acc); break;
+      case 3: tile_s8<3>(aw, kp, w, groups, acc); break;
+      case 2: tile_s8<2>(aw, kp, w, groups, acc); break;
+      default: tile_s8<1>(aw, kp, w, groups, acc); break;
     }
     for (int r = 0; r < mr; ++r) {
       const int32_t zero = g.a_zero[m + r];
