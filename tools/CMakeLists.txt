@@ -25,13 +25,19 @@ if(NOT FFVO_RUNTIME_ONLY)
   add_subdirectory(synth)
   file(GLOB FFVO_CLI_FULL CONFIGURE_DEPENDS ffvo/full/*.cpp)
   list(APPEND FFVO_CLI_CMDS ${FFVO_CLI_FULL})
+  # tools/ffvo/export/: COLMAP model writer (std + Eigen only), intrinsics and metric scale from
+  # the point maps, and the bridge from a run folder to them (docs/exports.md).
+  file(GLOB FFVO_EXPORT_SRC CONFIGURE_DEPENDS ffvo/export/*.cpp)
+  add_library(ffvo_export STATIC ${FFVO_EXPORT_SRC})
+  target_include_directories(ffvo_export PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/ffvo/export)
+  target_link_libraries(ffvo_export PUBLIC ffvo_postopt ffvo_runtime Eigen3::Eigen PRIVATE ffvo_map)
 endif()
 # Commands are compiled into the executable itself (not a static library) so that their
 # self-registering objects are never dropped by the linker.
 add_executable(ffvo ffvo/main.cpp ${FFVO_CLI_CMDS})
 target_link_libraries(ffvo PRIVATE ffvo_cli ffvo_model ffvo_quant ffvo_runtime)
 if(NOT FFVO_RUNTIME_ONLY)
-  target_link_libraries(ffvo PRIVATE ffvo_synth ffvo_postopt ffvo_map ffvo_viewer ${OpenCV_LIBS})
+  target_link_libraries(ffvo PRIVATE ffvo_export ffvo_synth ffvo_postopt ffvo_map ffvo_viewer ${OpenCV_LIBS})
   target_compile_definitions(ffvo PRIVATE FFVO_FULL_BUILD=1)
 endif()
 install(TARGETS ffvo RUNTIME DESTINATION bin)

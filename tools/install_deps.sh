@@ -7,7 +7,8 @@ pkgs=(cmake g++ make pkg-config git
       libeigen3-dev libceres-dev libopen3d-dev libglfw3-dev libosmesa6-dev
       libpng-dev libjpeg-dev libopencv-dev
       libgtest-dev libgmock-dev libbenchmark-dev libdnnl-dev libopenblas-dev
-      xvfb xauth libgl1-mesa-dri unzip python3 python3-venv python3-numpy)
+      xvfb xauth libgl1-mesa-dri unzip colmap python3 python3-venv python3-numpy
+      python3-opencv)  # python3-opencv: the ORB VO anchor of tools/eval_real.py
 if [ "${FFVO_WITH_TORCH:-0}" = 1 ]; then pkgs+=(python3-torch python3-numpy); fi
 missing=()
 for p in "${pkgs[@]}"; do

@@ -1,5 +1,6 @@
 // safetensors -> .ffvo (model/include/ffvo/model/convert.h).
 #include "ffvo/model/convert.h"
+#include "ffvo/model/run_defaults.h"
 
 #include <cstring>
 #include <fstream>
@@ -175,6 +176,8 @@ ConvertResult convert_checkpoint(const std::string& in_path, const std::string& 
   w.set_meta("precision", precision_name(opts.precision));
   w.set_meta(kBlobKeyConverterVersion, "ffvo-convert 1");
   w.set_meta(kBlobKeySourceHash, in_path + (pose_path.empty() ? "" : "+" + pose_path));
+  check_run_defaults(opts.run_defaults, out_path, cfg.pi3.patch_size);
+  add_run_defaults(w, opts.run_defaults);
   res.recipe = Json::object();
   for (const auto& e : schema) {
     auto it = by.find(e.name);

@@ -44,6 +44,9 @@ struct KittiChunkSimulator::World {
   std::vector<Eigen::Vector2d> omega;
   std::vector<double> phase;
   std::vector<int> kind;  // 0 position, 1 heading
+  // Drive-long noise processes, per frame: log-scale and rotation drift (identity when off).
+  std::vector<double> log_scale;
+  std::vector<Eigen::Matrix3d> drift_rot;
 
   size_t nearest_frame(double x, double z, double* dist) const {
     int64_t cx = int64_t(std::floor(x / path_cell)), cz = int64_t(std::floor(z / path_cell));
@@ -90,6 +93,21 @@ struct KittiChunkSimulator::World {
         c.base_y = ground_y(c.x, c.z);
         cyl[cell_key(cx, cz)].push_back(c);
       }
+    {
+      std::mt19937_64 r(seed ^ 0xd21f7ull);
+      std::normal_distribution<double> g;
+      double l = 0;
+      Eigen::Vector3d rate = Eigen::Vector3d::Zero();
+      Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+      const double sr = nz.rot_drift_deg * M_PI / 180.0 * std::sqrt(1 - 0.98 * 0.98);
+      for (size_t f = 0; f < gt.size(); ++f) {
+        if (f > 0) l += nz.log_scale_walk * g(r);
+        rate = 0.98 * rate + sr * Eigen::Vector3d(g(r), g(r), g(r));
+        if (f > 0 && rate.norm() > 0) R = R * Eigen::AngleAxisd(rate.norm(), rate.normalized()).toRotationMatrix();
+        log_scale.push_back(l);
+        drift_rot.push_back(R);
+      }
+    }
     std::mt19937_64 rng(seed ^ 0xfeedull);
     std::uniform_real_distribution<double> U(0, 1);
     for (int k = 0; k < nz.feature_dim; ++k) {
@@ -254,9 +272,14 @@ static ChunkData simulate(const KittiChunkSimulator::World& w, ChunkKind kind, i
   c.conf_logits.resize(n * hw);
   for (size_t i = 0; i < n; ++i) {
     const double u = n > 1 ? double(i) / double(n - 1) - 0.5 : 0.0;
-    const double scale_f = 1.0 + ramp * u;
+    // Drive-long terms relative to the chunk's first frame: the same for every chunk holding
+    // the frame, so overlapping chunks agree on them (and alignment cannot see them).
+    const size_t f0 = size_t(frames[0]), fi = size_t(frames[i]);
+    const double scale_f = (1.0 + ramp * u) * std::exp(w.log_scale[fi] - w.log_scale[f0]);
+    const double point_scale = id == nz.bad_scale_chunk && kind == ChunkKind::kSequential ? 2.0 : 1.0;
     Eigen::Isometry3d rel = T0inv * placed[i];
-    Eigen::Matrix3d drift = Eigen::AngleAxisd(yaw_rate * double(i), Eigen::Vector3d::UnitY()).toRotationMatrix();
+    Eigen::Matrix3d drift = Eigen::AngleAxisd(yaw_rate * double(i), Eigen::Vector3d::UnitY()).toRotationMatrix() *
+                            (w.drift_rot[f0].transpose() * w.drift_rot[fi]);
     Eigen::Vector3d rn(g(rng), g(rng), g(rng));
     rn *= nz.rot_noise_deg * M_PI / 180.0;
     Eigen::Matrix3d Rn = rn.norm() > 0 ? Eigen::AngleAxisd(rn.norm(), rn.normalized()).toRotationMatrix() : Eigen::Matrix3d::Identity();
@@ -280,7 +303,7 @@ static ChunkData simulate(const KittiChunkSimulator::World& w, ChunkKind kind, i
         depth_factor = 0.4 + 2.1 * U(rng);
         logit = g(rng);
       }
-      Eigen::Vector3d local = dir * (th * depth_factor * scale_f * G.s);
+      Eigen::Vector3d local = dir * (th * depth_factor * scale_f * point_scale * G.s);
       float* o = &c.points[(i * hw + px) * 3];
       o[0] = float(local.x());
       o[1] = float(local.y());
@@ -291,6 +314,31 @@ static ChunkData simulate(const KittiChunkSimulator::World& w, ChunkKind kind, i
     c.features.insert(c.features.end(), f.begin(), f.end());
   }
   return c;
+}
+
+ChunkData without_frames(const ChunkData& c, const std::vector<int64_t>& drop) {
+  ChunkData o = c;
+  o.frames.clear();
+  o.poses.clear();
+  o.features.clear();
+  o.points.clear();
+  o.conf_logits.clear();
+  o.colors.clear();
+  const size_t hw = c.pixels(), D = size_t(c.feature_dim);
+  for (size_t i = 0; i < c.n_frames(); ++i) {
+    if (std::find(drop.begin(), drop.end(), c.frames[i]) != drop.end()) continue;
+    o.frames.push_back(c.frames[i]);
+    o.poses.push_back(c.poses[i]);
+    o.features.insert(o.features.end(), c.features.begin() + long(i * D), c.features.begin() + long((i + 1) * D));
+    if (!c.points.empty())
+      o.points.insert(o.points.end(), c.points.begin() + long(i * hw * 3), c.points.begin() + long((i + 1) * hw * 3));
+    if (!c.conf_logits.empty())
+      o.conf_logits.insert(o.conf_logits.end(), c.conf_logits.begin() + long(i * hw), c.conf_logits.begin() + long((i + 1) * hw));
+    if (!c.colors.empty())
+      o.colors.insert(o.colors.end(), c.colors.begin() + long(i * hw * 3), c.colors.begin() + long((i + 1) * hw * 3));
+  }
+  if (o.frames.empty()) throw Error("simulator: dropping frames left chunk " + std::to_string(c.id) + " empty");
+  return o;
 }
 
 }  // namespace ffvo::postopt

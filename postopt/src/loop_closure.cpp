@@ -12,15 +12,27 @@ namespace {
 
 double sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
 
+// The confidence a pixel needs to count: 0.5, or the loop chunk's median confidence when that is
+// lower. An under-confident network (the shipped small model: median sigmoid ~0.06, none above
+// 0.5) would otherwise leave no pixel to check, and every loop would read "not co-visible".
+double confident_level(const ChunkData& c) {
+  std::vector<float> s;
+  for (size_t i = 0; i < c.conf_logits.size(); i += 7)
+    if (std::isfinite(c.conf_logits[i])) s.push_back(c.conf_logits[i]);
+  if (s.empty()) return 0.5;
+  std::nth_element(s.begin(), s.begin() + long(s.size() / 2), s.end());
+  return std::min(0.5, sigmoid(s[s.size() / 2]));
+}
+
 // Pinhole intrinsics of one frame, fitted by least squares to its local point map
 // (u = fx x/z + cx, v = fy y/z + cy over confident pixels). False when under-determined.
 struct Intrinsics { double fx, fy, cx, cy; };
-bool fit_intrinsics(const ChunkData& c, size_t f, Intrinsics* K) {
+bool fit_intrinsics(const ChunkData& c, size_t f, double level, Intrinsics* K) {
   const size_t W = size_t(c.width), hw = c.pixels();
   double sxx = 0, sx = 0, sxu = 0, su = 0, syy = 0, sy = 0, syv = 0, sv = 0, n = 0;
   for (size_t p = 0; p < hw; ++p) {
     const float* x = &c.points[(f * hw + p) * 3];
-    if (!(x[2] > 0) || !std::isfinite(x[0]) || !std::isfinite(x[1]) || sigmoid(c.conf_logits[f * hw + p]) < 0.5) continue;
+    if (!(x[2] > 0) || !std::isfinite(x[0]) || !std::isfinite(x[1]) || sigmoid(c.conf_logits[f * hw + p]) < level) continue;
     double a = x[0] / x[2], b = x[1] / x[2], u = double(p % W) + 0.5, v = double(p / W) + 0.5;
     sxx += a * a; sx += a; sxu += a * u; su += u;
     syy += b * b; sy += b; syv += b * v; sv += v;
@@ -51,6 +63,7 @@ double cross_end_consistency(const ChunkData& L, const std::vector<int64_t>& fir
                              const std::vector<int64_t>& second, int min_pixels) {
   std::map<int64_t, size_t> slot;
   for (size_t i = 0; i < L.n_frames(); ++i) slot[L.frames[i]] = i;
+  const double level = confident_level(L);
   struct Cam { size_t f; Intrinsics K; Eigen::Isometry3d w2c; Eigen::Vector3d centre; };
   std::vector<Cam> cams;
   for (int64_t fr : first) {
@@ -58,7 +71,7 @@ double cross_end_consistency(const ChunkData& L, const std::vector<int64_t>& fir
     if (it == slot.end()) continue;
     Cam c;
     c.f = it->second;
-    if (!fit_intrinsics(L, c.f, &c.K)) continue;
+    if (!fit_intrinsics(L, c.f, level, &c.K)) continue;
     c.w2c = L.poses[c.f].inverse();
     c.centre = L.poses[c.f].translation();
     cams.push_back(c);
@@ -70,7 +83,7 @@ double cross_end_consistency(const ChunkData& L, const std::vector<int64_t>& fir
     if (it == slot.end()) continue;
     size_t f = it->second;
     for (size_t p = 0; p < hw; ++p) {
-      if (sigmoid(L.conf_logits[f * hw + p]) < 0.5) continue;
+      if (sigmoid(L.conf_logits[f * hw + p]) < level) continue;
       const float* x = &L.points[(f * hw + p) * 3];
       Eigen::Vector3d X = L.poses[f] * Eigen::Vector3d(x[0], x[1], x[2]);
       if (!X.allFinite()) continue;
@@ -94,7 +107,7 @@ double cross_end_consistency(const ChunkData& L, const std::vector<int64_t>& fir
       for (int k = 0; k < 4 && ok; ++k) {
         size_t q = (v0 + size_t(k / 2)) * W + u0 + size_t(k % 2);
         const float* y = &L.points[(best->f * hw + q) * 3];
-        ok = sigmoid(L.conf_logits[best->f * hw + q]) >= 0.5 && y[2] > 0;
+        ok = sigmoid(L.conf_logits[best->f * hw + q]) >= level && y[2] > 0;
         z4[k] = y[2];
         zmin = std::min(zmin, z4[k]);
         zmax = std::max(zmax, z4[k]);

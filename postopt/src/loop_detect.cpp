@@ -20,6 +20,15 @@ std::vector<LoopCandidate> detect_loops(const std::vector<float>& features, int 
     if (frames[i] <= frames[i - 1]) throw Error("loop detection: frame indices must increase");
   using Mat = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   Mat F = Eigen::Map<const Mat>(features.data(), long(n), dim);
+  if (!F.allFinite()) throw Error("loop detection: a feature value is not finite");
+  if (opt.standardize && n > 1) {
+    Eigen::RowVectorXd mean = F.cast<double>().colwise().mean();
+    Eigen::RowVectorXd sd = ((F.cast<double>().rowwise() - mean).array().square().colwise().sum() / double(n)).sqrt();
+    for (long c = 0; c < dim; ++c) {
+      const double inv = sd(c) > 1e-12 ? 1.0 / sd(c) : 0.0;  // a constant dimension says nothing
+      F.col(c) = ((F.col(c).cast<double>().array() - mean(c)) * inv).cast<float>();
+    }
+  }
   for (long i = 0; i < long(n); ++i) {
     float nr = F.row(i).norm();
     if (!std::isfinite(nr)) throw Error("loop detection: feature of frame " + std::to_string(frames[size_t(i)]) + " is not finite");

@@ -4,7 +4,9 @@
 #include "chunk_geometry.h"
 #include "ffvo/postopt/camera_align.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <map>
 #include <set>
@@ -67,8 +69,24 @@ void PostOptimizer::add_chunk(const ChunkData& c) {
   if (chunks_.empty()) {
     odom_.push_back(Sim3::identity());
   } else {
+    // Frames of the previous chunk inside this one's span that this one lacks.
+    size_t expected = 0, shared = 0;
+    for (int64_t f : prev_.frames)
+      if (f >= c.frames.front() && f <= c.frames.back()) {
+        ++expected;
+        shared += std::binary_search(c.frames.begin(), c.frames.end(), f);
+      }
+    if (shared < expected)
+      report_.bad_chunks.push_back({c.id, "overlap with chunk " + std::to_string(c.id - 1) + " has " +
+                                              std::to_string(shared) + " of " + std::to_string(expected) + " frames"});
     AlignResult r = align_chunks_auto(prev_, c, opt_.align);  // c coords -> prev coords
     report_.sequential.push_back(r);
+    if (r.inlier_fraction < opt_.bad_inlier_fraction || r.rel_rmse > opt_.bad_rel_rmse) {
+      char b[160];
+      std::snprintf(b, sizeof b, "alignment to chunk %lld: %.0f %% inliers, relative RMS %.3f", (long long)(c.id - 1),
+                    100 * r.inlier_fraction, r.rel_rmse);
+      report_.bad_chunks.push_back({c.id, b});
+    }
     odom_.push_back(odom_.back() * r.S);
     PoseGraphEdge e;
     e.i = int(c.id);
@@ -298,6 +316,14 @@ Json PostoptReport::to_json() const {
     accepted += l.verdict == "accepted";
   }
   j["loops"] = lp;
+  Json bad = Json::array();
+  for (const auto& c : bad_chunks) {
+    Json o = Json::object();
+    o["chunk"] = (long long)c.id;
+    o["reason"] = c.reason;
+    bad.push_back(o);
+  }
+  j["bad_chunks"] = bad;
   j["loops_accepted"] = (unsigned long long)accepted;
   Json g = Json::object();
   g["rounds"] = graph.rounds;

@@ -20,6 +20,7 @@ const std::vector<FlagSpec>& postopt_flags() {
       {"loop-min-sim", "0.85", "minimum cosine similarity of loop candidates"},
       {"loop-min-gap", "240", "minimum frame gap of a loop"},
       {"loop-nms", "25", "frames suppressed around an accepted loop"},
+      {"loop-raw-features", "", "cosine of the raw features (default: each dimension standardised over the drive)"},
       {"loop-window", "10", "frames per loop end re-run through the network"},
       {"loop-min-cross", "0.6", "cross-end geometric consistency required"},
       {"loop-max-correction", "0.35", "max loop correction / path length between its ends"},
@@ -55,6 +56,7 @@ PostoptOptions postopt_options_from(const std::function<std::string(const std::s
   o.detect.min_similarity = number(get, "loop-min-sim", -1, 1);
   o.detect.min_gap = int(number(get, "loop-min-gap", 1, 1e9));
   o.detect.nms_radius = int(number(get, "loop-nms", 0, 1e9));
+  o.detect.standardize = get("loop-raw-features").empty();
   o.verify.window = int(number(get, "loop-window", 2, 1000));
   o.verify.min_cross_consistency = number(get, "loop-min-cross", 0, 1);
   o.verify.max_correction_rel = number(get, "loop-max-correction", 0, 1e6);

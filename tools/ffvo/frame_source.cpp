@@ -167,8 +167,11 @@ bool is_video_path(const std::string& path) {
 
 std::unique_ptr<FrameSource> open_frame_source(const std::string& path, const FrameSelection& sel) {
   if (is_dir(path)) {
-    if (is_dir(path + "/image_2")) {
-      std::string img = path + "/image_2";
+    // KITTI: the left colour camera (image_2/) when the sequence has it, else the left grey
+    // camera (image_0/, the odometry benchmark's own frames; grey comes in as RGB).
+    for (const char* cam : {"/image_2", "/image_0"}) {
+      if (!is_dir(path + cam)) continue;
+      std::string img = path + cam;
       auto files = list_images(img);
       auto times = read_times(path + "/times.txt", files.size());
       return std::make_unique<ImageListSource>(img, files, times, sel, "KITTI sequence");

@@ -1,5 +1,5 @@
 // Where the frames of a run come from: an image folder (natural sort, so frame_10 follows
-// frame_9), a KITTI sequence folder (image_2/ + times.txt), a TUM folder (rgb.txt), or a video
+// frame_9), a KITTI sequence folder (image_2/ or image_0/ + times.txt), a TUM folder (rgb.txt), or a video
 // file (mp4, avi, mkv, mov; through OpenCV, full build only). Stride and range select frames.
 #pragma once
 #include <cstdint>

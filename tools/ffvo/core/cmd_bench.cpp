@@ -36,6 +36,7 @@
 #include "ffvo/runtime/op_counters.h"
 #include "ffvo/runtime/peak.h"
 #include "ffvo/runtime/thread_pool.h"
+#include "run_settings.h"
 
 namespace ffvo::cli {
 namespace {
@@ -343,8 +344,8 @@ int cmd_bench(int argc, char** argv) {
       "  ffvo bench model_int8.ffvo --frames 8 --width 224 --height 70 --roofline\n"
       "  ffvo bench model_int8.ffvo --input frames.safetensors --dump outputs.safetensors");
   a.option("frames", "1", "T, frames per chunk");
-  a.option("width", "518", "frame width (a multiple of the patch size)");
-  a.option("height", "154", "frame height (a multiple of the patch size)");
+  a.option("width", "", "frame width, a multiple of the patch size (default: the model's native width, else 518)");
+  a.option("height", "", "frame height, a multiple of the patch size (default: the width at 518:154, KITTI's aspect)");
   a.option("warmup", "1", "untimed runs first (the first run sizes the arena)");
   a.option("iters", "3", "timed runs");
   a.option("threads", "0", "worker threads (0: FFVO_THREADS or the affinity count)");
@@ -375,15 +376,16 @@ int cmd_bench(int argc, char** argv) {
       throw Error("--input sets the frame count and size: leave out --frames, --width, --height");
     in = read_bench_frames(a.str("input"));
   } else {
-    in.t = a.i("frames"), in.width = a.i("width"), in.height = a.i("height");
+    in.t = a.i("frames");
+    in.width = a.has("width") ? a.i("width") : 0;  // 0: chosen once the model is open
+    in.height = a.has("height") ? a.i("height") : 0;
   }
-  const int t = in.t, width = in.width, height = in.height;
+  const int t = in.t;
   const int warmup = a.i("warmup"), iters = a.i("iters"), threads_opt = a.i("threads");
   const int seed = a.i("seed");
   if (t < 1) throw Error("--frames: must be at least 1, got " + std::to_string(t));
-  if (width < 1 || height < 1)
-    throw Error("--width / --height: must be positive, got " + std::to_string(width) + "x" +
-                std::to_string(height));
+  if ((a.has("width") && in.width < 1) || (a.has("height") && in.height < 1))
+    throw Error("--width / --height: must be positive, got " + a.str("width") + "x" + a.str("height"));
   if (warmup < 0) throw Error("--warmup: must be >= 0, got " + std::to_string(warmup));
   if (iters < 1) throw Error("--iters: must be at least 1, got " + std::to_string(iters));
   if (threads_opt < 0) throw Error("--threads: must be >= 0, got " + std::to_string(threads_opt));
@@ -403,6 +405,22 @@ int cmd_bench(int argc, char** argv) {
   const double rss_loaded = peak_rss_mib();
   const int threads = threads_opt > 0 ? threads_opt : ThreadPool::global().n_threads();
   const std::string precision = net.weights().precision();
+  if (in.width == 0 || in.height == 0) {
+    // The model's native width (blob metadata) unless --width; the height at KITTI's aspect
+    // (518 x 154), rounded to the patch, unless --height.
+    const model::RunDefaults md = model::read_run_defaults(net.weights().blob());
+    const int patch = net.config().pi3.patch_size;
+    std::string from = "--width";
+    if (in.width == 0) {
+      in.width = md.input_width ? *md.input_width : kBuiltinWidth;
+      from = md.input_width ? "from the model" : "built-in default; the model names none";
+    }
+    if (in.height == 0) in.height = std::max(patch, int(std::lround(in.width * 154.0 / 518.0 / patch)) * patch);
+    if (!a.has("json"))
+      std::printf("frames: width %d (%s), height %d (%s)\n", in.width, from.c_str(), in.height,
+                  a.has("height") ? "--height" : "518:154 aspect");
+  }
+  const int width = in.width, height = in.height;
 
   if (in.chw.empty()) in.chw = model::synthetic_frames(t, height, width, uint32_t(seed)).frames;
   bool finite = true;

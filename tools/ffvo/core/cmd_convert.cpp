@@ -6,6 +6,7 @@
 #include "command.h"
 #include "ffvo/model/convert.h"
 #include "ffvo/runtime/error.h"
+#include "run_settings.h"
 
 namespace ffvo::cli {
 
@@ -37,8 +38,11 @@ int cmd_convert(int argc, char** argv) {
   Args a(
       "ffvo convert IN.safetensors [--pose-decoder POSE.safetensors] --out MODEL.ffvo\n"
       "             [--precision f32|bf16|f16|int8] [--config CONFIG.json] [--packed]\n"
+      "             [--native-width W --default-chunk C --default-overlap O --default-conf X]\n"
       "Checks every tensor name and shape against the model config (from --config, else the\n"
-      "checkpoint's ffvo_config metadata, else the full pi3), then writes the weight blob.");
+      "checkpoint's ffvo_config metadata, else the full pi3), then writes the weight blob.\n"
+      "The --native-width / --default-* values are the settings the model was trained for:\n"
+      "`ffvo run` uses them when its own flags are not given (docs/blob_format.md).");
   a.option("pose-decoder", "", "safetensors with the pose_decoder.* tensors (and pd_* config)");
   a.option("out", "", "output .ffvo blob");
   a.option("precision", "f32", "GEMM weight storage: f32, bf16, f16 or int8");
@@ -48,6 +52,7 @@ int cmd_convert(int argc, char** argv) {
            "the head decoders' linear_out)");
   a.flag("packed", "store GEMM weights pre-packed for this runtime (zero-copy load)");
   a.flag("drop-pi3-camera", "leave pi3's camera_decoder / camera_head out of the blob");
+  declare_run_default_flags(a);
   int code = 0;
   if (!a.parse(argc, argv, &code)) return code;
   if (a.positional().size() != 1 || a.str("out").empty()) {
@@ -58,6 +63,7 @@ int cmd_convert(int argc, char** argv) {
   model::ConvertOptions o = convert_options_from(a);
   o.packed = a.has("packed");
   o.drop_pi3_camera = a.has("drop-pi3-camera");
+  o.run_defaults = run_defaults_from_flags(a);
   model::ConvertResult r =
       model::convert_checkpoint(a.positional()[0], a.str("pose-decoder"), a.str("out"), o);
   size_t counts[4] = {0, 0, 0, 0};
@@ -70,6 +76,7 @@ int cmd_convert(int argc, char** argv) {
               a.str("out").c_str(), r.n_tensors, double(r.bytes) / (1 << 20),
               model::precision_name(o.precision), counts[0], counts[1], counts[2], counts[3],
               o.packed ? ", packed" : "", r.config.has_pose_decoder ? ", with pose decoder" : "");
+  std::printf("run defaults: %s\n", describe_run_defaults(o.run_defaults).c_str());
   return kExitOk;
 }
 

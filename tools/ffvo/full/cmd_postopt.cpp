@@ -13,6 +13,7 @@
 #include "ffvo/postopt/trajectory_plot.h"
 #include "ffvo/runtime/atomic_file.h"
 #include "ffvo/runtime/error.h"
+#include "ffvo/runtime/json.h"
 
 namespace ffvo::cli {
 namespace {
@@ -24,7 +25,7 @@ int cmd_postopt(int argc, char** argv) {
          "Post-optimization from the chunk folder DIR: aligns each chunk to the previous one as it is\n"
          "read (one chunk in memory at a time), closes loops with the loop chunks stored in DIR,\n"
          "solves the Sim(3) pose graph and writes DIR/postopt/ (or --out): poses_kitti.txt,\n"
-         "odometry_kitti.txt, chunk_sim3.json, report.json.");
+         "odometry_kitti.txt, chunk_sim3.json, report.json (and ate.json with --gt).");
   a.option("out", "", "output folder (default DIR/postopt)")
       .option("gt", "", "KITTI ground truth: also report ATE (Sim(3)-aligned) with and without loops")
       .option("plot", "", "with --gt: top-down PNG of ground truth, odometry and result")
@@ -79,6 +80,8 @@ int cmd_postopt(int argc, char** argv) {
       std::fprintf(stderr, "chunk %lld/%zu aligned\n", (long long)e->id + 1, seq.size());
   }
   const PostoptReport& rep = po.finish();
+  for (const auto& b : rep.bad_chunks)
+    std::fprintf(stderr, "postopt: bad chunk %lld: %s\n", (long long)b.id, b.reason.c_str());
   Trajectory poses = po.frame_poses();
   Trajectory odo = po.odometry_poses();
   odo_file.commit();  // finish() emitted the last chunk's frames
@@ -99,6 +102,12 @@ int cmd_postopt(int argc, char** argv) {
     double e_opt = error_stats(ape_errors(gt, aligned(poses), PoseRelation::kTranslation)).rmse;
     std::printf("ATE (Sim3-aligned): odometry %.3f m (%.3f %% of %.1f m), optimized %.3f m (%.3f %%)\n", e_odo,
                 100 * e_odo / L, L, e_opt, 100 * e_opt / L);
+    Json ate = Json::object();  // for scripts (tools/eval_loops.sh)
+    ate["gt"] = a.str("gt");
+    ate["path_m"] = L;
+    ate["ate_odometry_m"] = e_odo;
+    ate["ate_optimized_m"] = e_opt;
+    write_file_atomic(out + "/ate.json", ate.dump(1) + "\n");
     if (a.has("plot")) {
       write_postopt_plot(a.str("plot"), gt, odo, poses);
     }

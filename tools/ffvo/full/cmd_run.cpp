@@ -3,8 +3,10 @@
 // and TUM) -> fused global cloud (PLY) -> top-down render (PNG) -> metrics (with ground truth)
 // -> run manifest. Everything lands in one output folder, each file written atomically.
 #include <sys/resource.h>
+#include <sys/stat.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <optional>
 
@@ -13,6 +15,7 @@
 #include "ffvo/map/cloud_io.h"
 #include "ffvo/postopt/chunk_schedule.h"
 #include "ffvo/postopt/metrics.h"
+#include "ffvo/postopt/postopt_config.h"
 #include "ffvo/runtime/atomic_file.h"
 #include "ffvo/runtime/cpu.h"
 #include "ffvo/runtime/error.h"
@@ -20,21 +23,24 @@
 #include "frame_source.h"
 #include "progress.h"
 #include "run_backend.h"
+#include "run_export.h"
 #include "run_infer.h"
+#include "run_settings.h"
 
 namespace ffvo::cli {
 namespace {
 
 const char* kUsage =
     "usage: ffvo run INPUT --model MODEL.ffvo --out DIR [options]\n\n"
-    "INPUT is an image folder (natural sort), a KITTI sequence folder (image_2/), a TUM folder\n"
-    "(rgb.txt) or a video file (mp4, avi, mkv, mov, webm). DIR receives poses_kitti.txt,\n"
-    "poses_tum.txt, map.ply, map_topdown.png, chunks/, postopt.json, metrics.json (with --gt)\n"
-    "and manifest.json.\n\n"
+    "INPUT is an image folder (natural sort), a KITTI sequence folder (image_2/ or image_0/), a TUM\n"
+    "folder (rgb.txt) or a video file (mp4, avi, mkv, mov, webm). DIR receives poses_kitti.txt,\n"
+    "poses_tum.txt, map.ply, map_topdown.png, chunks/, postopt.json, metrics.json (with --gt),\n"
+    "intrinsics.json, run_frames.json, manifest.json, and sparse/0 with --colmap.\n\n"
     "examples:\n"
     "  ffvo run drive.mp4 --model models/ffvo_small_int8.ffvo --out out/drive --stride 3\n"
     "  ffvo run seq/ --model m.ffvo --out out/seq --gt seq/poses.txt\n"
-    "  ffvo run frames/ --model m.ffvo --out out/run --resume   (after an interruption)";
+    "  ffvo run frames/ --model m.ffvo --out out/run --resume   (after an interruption)\n"
+    "  ffvo run seq/ --model m.ffvo --out out/seq --camera-height 1.65 --colmap   (metric, COLMAP)";
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
@@ -71,7 +77,9 @@ postopt::LoopRunner make_loop_runner(FrameSource& src, model::Model& net, postop
       all.resized.push_back(std::move(c.resized[0]));
     }
     model::ChunkOutput out = net.run(all.chw.data(), int(frames.size()), all.size.height, all.size.width);
-    ChunkSpan span{id, 0, 0};
+    // A span as long as the frame list (to_chunk_data checks the pose count against it); the
+    // frames themselves are the loop's, not contiguous.
+    ChunkSpan span{id, 0, int64_t(frames.size())};
     postopt::ChunkData d = to_chunk_data(out, span, all, opts);
     d.kind = postopt::ChunkKind::kLoop;
     d.frames = frames;
@@ -80,13 +88,38 @@ postopt::LoopRunner make_loop_runner(FrameSource& src, model::Model& net, postop
   };
 }
 
+// Image names for the exports: relative to the input folder, as the input files are named;
+// a video's frames get frame_NNNNNN.png (its source frame number), to be extracted under that name.
+exporter::RunFrames describe_frames(FrameSource& src) {
+  exporter::RunFrames f;
+  model::RgbImage first = src.read(0);
+  f.input_width = first.width;
+  f.input_height = first.height;
+  for (int64_t i = 0; i < src.size(); ++i) {
+    std::string path = src.frame_name(i);
+    struct stat st;
+    size_t slash = path.rfind('/');
+    if (::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode) && slash != std::string::npos) {
+      std::string dir = path.substr(0, slash);
+      if (i == 0) f.image_dir = dir;
+      if (dir == f.image_dir) {
+        f.names.push_back(path.substr(slash + 1));
+        continue;
+      }
+    }
+    char b[32];
+    std::snprintf(b, sizeof b, "frame_%06lld.png", (long long)src.source_index(i));
+    f.names.push_back(b);
+    if (i == 0) f.image_dir.clear();
+  }
+  return f;
+}
+
 int cmd_run(int argc, char** argv) {
   Args a(kUsage);
+  declare_run_setting_flags(a);
   a.option("model", "", "weight blob (.ffvo)")
       .option("out", "", "output folder")
-      .option("width", "518", "network input width (multiple of 14); the height keeps the aspect")
-      .option("chunk", "120", "frames per chunk")
-      .option("overlap", "60", "frames shared by consecutive chunks (at most chunk/2)")
       .option("start", "0", "first input frame")
       .option("end", "-1", "one past the last input frame (-1: all)")
       .option("stride", "1", "use every n-th frame")
@@ -96,8 +129,11 @@ int cmd_run(int argc, char** argv) {
       .option("gt", "", "ground-truth trajectory (KITTI, TUM or EuRoC) for metrics and the render")
       .option("gt-format", "", "kitti | tum | euroc (default: from the file)")
       .option("voxel", "0", "map voxel size in output units (0: 1/100 of the median depth)")
-      .option("conf", "0.1", "keep pixels with sigmoid(confidence) above this")
       .option("render-size", "1600x1200", "top-down render size WxH")
+      .option("intrinsics", "", "known camera: fx,fy,cx,cy (OpenCV pixels, input resolution) or a KITTI calib.txt")
+      .option("camera-height", "", "metres above the road: scale trajectory and map to metres (docs/exports.md)")
+      .flag("colmap", "also write the COLMAP sparse model sparse/0 (ffvo export colmap)")
+      .flag("colmap-text", "with --colmap: the .txt files too")
       .flag("no-edge-filter", "keep pixels on depth / normal edges (pi3's edge filter is on by default)")
       .flag("no-loops", "skip loop detection and closure")
       .flag("no-map", "skip map fusion and rendering")
@@ -105,6 +141,12 @@ int cmd_run(int argc, char** argv) {
       .flag("json", "print a JSON summary on stdout")
       .flag("quiet", "no progress or info messages")
       .flag("verbose", "debug messages");
+  // The back end's loop-closure tunables (shared with `ffvo postopt`; docs/long_horizon.md).
+  for (const postopt::FlagSpec& f : postopt::postopt_flags()) {
+    if (std::string(f.name).rfind("loop-", 0) != 0) continue;
+    if (*f.def) a.option(f.name, f.def, f.help);
+    else a.flag(f.name, f.help);
+  }
   int code = 0;
   if (!a.parse(argc, argv, &code)) return code;
   if (a.positional().size() != 1 || a.str("model").empty() || a.str("out").empty()) {
@@ -117,6 +159,13 @@ int cmd_run(int argc, char** argv) {
   int rw = 0, rh = 0;
   if (std::sscanf(a.str("render-size").c_str(), "%dx%d", &rw, &rh) != 2 || rw < 16 || rh < 16)
     throw Error("--render-size: '" + a.str("render-size") + "' is not WxH");
+  // The new outputs' options are checked before minutes of inference.
+  double camera_height = 0;
+  if (a.has("camera-height")) {
+    camera_height = a.f("camera-height");
+    if (!(camera_height > 0) || !std::isfinite(camera_height))
+      throw Error("--camera-height: '" + a.str("camera-height") + "' must be a positive number of metres");
+  }
   auto t_start = Clock::now();
   Json timings = Json::object();
 
@@ -136,6 +185,11 @@ int cmd_run(int argc, char** argv) {
     for (int64_t i = 0; i < src->size(); ++i) idx.push_back(src->source_index(i));
     gt = select_ground_truth(postopt::read_trajectory(a.str("gt"), fmt), idx, a.str("gt"));
   }
+  if (src->size() == 0) throw Error(input + ": no frames selected");
+  exporter::RunFrames frames = describe_frames(*src);
+  std::optional<exporter::Intrinsics> given_k;
+  if (!a.str("intrinsics").empty())
+    given_k = exporter::parse_intrinsics(a.str("intrinsics"), frames.input_width, frames.input_height);
 
   auto t = Clock::now();
   model::ModelOptions mo;
@@ -144,9 +198,12 @@ int cmd_run(int argc, char** argv) {
   timings["load_model_s"] = since(t);
   log_info("model: %s (%s pose decoder, ISA %s)", model_path.c_str(), net.has_pose_decoder() ? "FFVO" : "no",
            isa_name(active_isa()));
+  // Flags win, then the settings the model was trained for (blob metadata), then the built-ins.
+  const RunSettings rs = resolve_run_settings(a, model::read_run_defaults(net.weights().blob()));
+  log_info("settings: %s", rs.describe().c_str());
 
   InferOptions io;
-  io.input_width = a.i("width");
+  io.input_width = rs.width.value;
   io.pose_head = parse_pose_head(a.str("pose-head"));
   if (a.str("pose-units") != "points" && a.str("pose-units") != "scene")
     throw Error("--pose-units: '" + a.str("pose-units") + "' is not points or scene");
@@ -155,8 +212,8 @@ int cmd_run(int argc, char** argv) {
   make_dirs(out);
   postopt::ChunkRunInfo info;
   info.n_frames = src->size();
-  info.chunk_size = a.i("chunk");
-  info.overlap = a.i("overlap");
+  info.chunk_size = rs.chunk.value;
+  info.overlap = rs.overlap.value;
   info.source = src->description();
   // The pose head and units are part of what a chunk holds: a --resume with others is refused
   // (the store compares this text) instead of mixing two kinds of chunks.
@@ -177,11 +234,57 @@ int cmd_run(int argc, char** argv) {
            (long long)st.chunks_skipped, since(t));
 
   t = Clock::now();
-  postopt::PostoptOptions po;
+  postopt::PostoptOptions po = postopt::postopt_options_from([&](const std::string& n) -> std::string {
+    for (const postopt::FlagSpec& f : postopt::postopt_flags())
+      if (n == f.name) {
+        if (std::string(f.name).rfind("loop-", 0) != 0) return f.def;  // not a run option: default
+        return *f.def ? a.str(n) : std::string(a.has(n) ? "1" : "");
+      }
+    return "";
+  });
   po.loops = !a.has("no-loops");
   BackendResult be = run_postopt(store, po, po.loops ? make_loop_runner(*src, net, store, io) : nullptr);
   timings["postopt_s"] = since(t);
   for (size_t i = 0; i < be.poses.size(); ++i) be.poses.timestamps.push_back(src->timestamp(int64_t(i)));
+
+  // Intrinsics (and the camera height) from the stored point maps, then the metric scale.
+  t = Clock::now();
+  exporter::FocalOptions fo;
+  exporter::GroundOptions go;
+  fo.conf_threshold = go.conf_threshold = rs.conf.value;  // the map's own filter
+  exporter::ChunkAnalysis an = exporter::analyse_chunks(store, fo, camera_height > 0 ? &go : nullptr);
+  exporter::RunIntrinsics ri = exporter::make_run_intrinsics(an.focal, frames.input_width, frames.input_height,
+                                                             given_k ? &*given_k : nullptr, a.str("intrinsics"));
+  Json metric_report;
+  if (camera_height > 0) {
+    std::vector<double> chunk_scale;
+    for (const auto& S : be.chunk_to_world) chunk_scale.push_back(S.s);
+    exporter::MetricScale ms = exporter::metric_scale(an.heights, chunk_scale, camera_height);
+    const postopt::Sim3 K{ms.factor, Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero()};
+    for (auto& p : be.poses.poses) p.translation() *= ms.factor;
+    for (auto& S : be.chunk_to_world) S = K * S;
+    metric_report = ms.report;
+    frames.metric = true;
+    log_info("metric scale: x%.6g from %zu of %zu chunks with a road (camera %.3g m)", ms.factor, ms.usable_chunks,
+             ms.chunks, camera_height);
+    if (!ms.chunks_without_road.empty())
+      log_info("metric scale: %zu chunk(s) without a usable road (listed in manifest.json)", ms.chunks_without_road.size());
+  }
+  timings["intrinsics_scale_s"] = since(t);
+  if (ri.used.width > 0)
+    log_info("intrinsics (%s): fx %.2f fy %.2f cx %.2f cy %.2f at %dx%d", ri.given ? "given" : "estimated", ri.used.fx,
+             ri.used.fy, ri.used.cx, ri.used.cy, ri.used.width, ri.used.height);
+  else
+    log_info("intrinsics: no chunk had enough confident points to estimate them (exports need --intrinsics)");
+  {
+    postopt::ChunkData c0 = store.read(postopt::ChunkKind::kSequential, 0, postopt::kChunkMeta);
+    frames.net_width = c0.width;
+    frames.net_height = c0.height;
+  }
+  frames.conf_threshold = rs.conf.value;
+  frames.chunk_to_world = be.chunk_to_world;
+  write_file_atomic(out + "/intrinsics.json", exporter::run_intrinsics_json(ri).dump(2) + "\n");
+  write_file_atomic(out + "/run_frames.json", exporter::run_frames_json(frames).dump(1) + "\n");
   postopt::write_kitti(out + "/poses_kitti.txt", be.poses);
   postopt::write_tum(out + "/poses_tum.txt", be.poses);
   write_file_atomic(out + "/postopt.json", be.report.dump(2) + "\n");
@@ -202,7 +305,7 @@ int cmd_run(int argc, char** argv) {
   if (!a.has("no-map")) {
     t = Clock::now();
     map::FilterOptions filter;
-    filter.conf_threshold = float(a.f("conf"));
+    filter.conf_threshold = float(rs.conf.value);
     filter.edge_filter = !a.has("no-edge-filter");
     FusionResult fr = fuse_map(store, be.chunk_to_world, a.f("voxel"), filter);
     map::write_cloud(out + "/map.ply", fr.cloud);
@@ -230,13 +333,32 @@ int cmd_run(int argc, char** argv) {
   manifest["network_input"] = std::to_string(st.input_size.width) + "x" + std::to_string(st.input_size.height);
   manifest["chunk_size"] = info.chunk_size;
   manifest["overlap"] = info.overlap;
+  manifest["conf"] = rs.conf.value;
+  Json from = Json::object();  // where each setting came from: a flag, the model, a built-in
+  from["width"] = rs.width.from;
+  from["chunk"] = rs.chunk.from;
+  from["overlap"] = rs.overlap.from;
+  from["conf"] = rs.conf.from;
+  manifest["settings_from"] = from;
   manifest["pose_head"] = a.str("pose-head");
   manifest["pose_units"] = a.str("pose-units");
   manifest["resumed_chunks"] = (long long)st.chunks_skipped;
+  manifest["units"] = frames.metric ? "metres" : "arbitrary";
+  manifest["intrinsics"] = exporter::run_intrinsics_json(ri).at("camera");
+  if (ri.used.width > 0) manifest["intrinsics"]["source"] = ri.given ? "given" : "estimated";
+  if (camera_height > 0) manifest["metric_scale"] = metric_report;
   manifest["timings"] = timings;
   manifest["peak_rss_mib"] = peak_rss_mib();
   manifest["summary"] = summary;
   write_file_atomic(out + "/manifest.json", manifest.dump(2) + "\n");
+  if (a.has("colmap") || a.has("colmap-text")) {
+    exporter::ColmapExportOptions eo;
+    eo.text = a.has("colmap-text");
+    eo.edge_filter = !a.has("no-edge-filter");
+    exporter::ColmapModel m = exporter::build_colmap_model(out, eo);
+    std::string dir = exporter::write_colmap_export(m, out, out, eo.text);
+    log_info("COLMAP model: %s (%zu images, %zu points)", dir.c_str(), m.images.size(), m.points.size());
+  }
   if (a.has("json")) std::printf("%s\n", manifest.dump(2).c_str());
   log_info("done in %.1f s: %s/poses_kitti.txt", since(t_start), out.c_str());
   return kExitOk;

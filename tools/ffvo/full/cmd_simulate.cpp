@@ -38,6 +38,10 @@ int cmd_simulate(int argc, char** argv) {
       .option("height", "10", "point-map height")
       .option("scale-ramp", "0.02", "std of the per-chunk scale change across a chunk")
       .option("yaw-rate", "0.01", "std of the per-chunk yaw bias, deg/frame")
+      .option("log-scale-walk", "0", "std per frame of a drive-long random walk of log-scale (noise the back end does not assume)")
+      .option("rot-drift", "0", "std per frame of a correlated drive-long angular rate, deg")
+      .option("bad-scale-chunk", "-1", "this chunk's point maps 2x too far, its poses not")
+      .option("drop-overlap-chunk", "-1", "this chunk lacks every other frame of its overlap with the previous one")
       .option("false-loops", "0", "with --run: inject this fraction of false loop candidates (e.g. 0.05)")
       .flag("run", "run the back end on the simulated chunks and evaluate it")
       .option("plot", "", "with --run: PNG of ground truth, odometry and optimized trajectories")
@@ -58,6 +62,12 @@ int cmd_simulate(int argc, char** argv) {
   nz.height = a.i("height");
   nz.scale_ramp = a.f("scale-ramp");
   nz.yaw_rate_deg = a.f("yaw-rate");
+  nz.log_scale_walk = a.f("log-scale-walk");
+  nz.rot_drift_deg = a.f("rot-drift");
+  nz.bad_scale_chunk = a.i("bad-scale-chunk");
+  if (!(nz.log_scale_walk >= 0 && nz.log_scale_walk < 1)) throw Error("--log-scale-walk must be in [0, 1)");
+  if (!(nz.rot_drift_deg >= 0 && nz.rot_drift_deg < 10)) throw Error("--rot-drift must be in [0, 10) degrees");
+  const int64_t drop_chunk = a.i("drop-overlap-chunk");
   const uint64_t seed = uint64_t(a.i("seed"));
   KittiChunkSimulator sim(gt, nz, seed);
   ChunkRunInfo info;
@@ -70,8 +80,17 @@ int cmd_simulate(int argc, char** argv) {
   ChunkStore store = ChunkStore::create(dir, info);
   auto t0 = std::chrono::steady_clock::now();
   std::vector<FrameRange> ranges = chunk_ranges(info.n_frames, info.chunk_size, info.overlap);
-  for (size_t k = 0; k < ranges.size(); ++k)
-    store.put(sim.sequential_chunk(int64_t(k), ranges[k].begin, ranges[k].end), PointStorage::kF16);
+  if (drop_chunk == 0 || drop_chunk >= int64_t(ranges.size()) || nz.bad_scale_chunk >= int64_t(ranges.size()))
+    throw Error("--drop-overlap-chunk / --bad-scale-chunk: chunk out of range 1.." + std::to_string(ranges.size() - 1));
+  for (size_t k = 0; k < ranges.size(); ++k) {
+    ChunkData c = sim.sequential_chunk(int64_t(k), ranges[k].begin, ranges[k].end);
+    if (int64_t(k) == drop_chunk) {  // every other frame of the overlap with chunk k-1
+      std::vector<int64_t> drop;
+      for (int64_t f = ranges[k].begin; f < ranges[k - 1].end; f += 2) drop.push_back(f);
+      c = without_frames(c, drop);
+    }
+    store.put(c, PointStorage::kF16);
+  }
   double t_sim = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("simulated %zu chunks of %d frames (overlap %d) for %zu frames in %.1f s -> %s\n", ranges.size(),
               info.chunk_size, info.overlap, gt.size(), t_sim, dir.c_str());
@@ -148,6 +167,20 @@ int cmd_simulate(int argc, char** argv) {
   out["loop_candidates"] = (unsigned long long)rep_loop.loops.size();
   out["seconds_postopt_both_runs"] = t_run;
   out["report"] = rep_loop.to_json();
+  // How the chunk alignments respond to the noise: their inlier shares.
+  double in_min = 1, in_sum = 0;
+  for (const auto& r : rep_loop.sequential) {
+    in_min = std::min(in_min, r.inlier_fraction);
+    in_sum += r.inlier_fraction;
+  }
+  out["inlier_fraction_mean"] = rep_loop.sequential.empty() ? 1.0 : in_sum / double(rep_loop.sequential.size());
+  out["inlier_fraction_min"] = in_min;
+  Json bad = Json::array();
+  for (const auto& b : rep_loop.bad_chunks) {
+    bad.push_back((long long)b.id);
+    std::fprintf(stderr, "simulate: bad chunk %lld: %s\n", (long long)b.id, b.reason.c_str());
+  }
+  out["bad_chunks"] = bad;
   std::printf("path %.1f m | ATE (Sim3-aligned) without loops %.3f m (%.3f %%), with loops %.3f m (%.3f %%): %.1f %% lower | "
               "%zu loops accepted of %zu candidates\n",
               L, ate_odo, 100 * ate_odo / L, ate_opt, 100 * ate_opt / L, 100 * (1 - ate_opt / ate_odo), n_true_loops,

@@ -28,7 +28,8 @@ int cmd_synth(int argc, char** argv) {
       .option("height", "192", "image height in pixels")
       .option("fps", "10", "frame rate")
       .option("hfov", "82", "horizontal field of view in degrees")
-      .option("route", "", "straight, loop or city (default: drawn from the seed; cycled in a batch)")
+      .option("route", "", "straight, loop or city (default: drawn from the seed; cycled in a batch); for the loop\n"
+              "evaluation also figure8, blocks, return, repeated, palette (docs/synth.md)")
       .option("supersample", "3", "samples per pixel along each axis (odd: 1, 3, 5)")
       .option("max-depth", "200", "depth beyond this many metres is written as 0")
       .option("batch", "", "write this many sequences under --out")

@@ -64,8 +64,13 @@ void building_row(const CityLayout& city, WorldMesh* mesh, const Footprint& b, R
         continue;
       }
       placed.push_back(f);
-      add_building(mesh, f, ch, rng.uniform(hmin, hmax), Material(kFacade0 + rng.range(0, kFacadeCount - 1)),
-                   building_tint(rng), rng);
+      if (city.single_facade) {
+        const double height = rng.uniform(hmin, hmax);
+        add_building(mesh, f, ch, height, kFacade0, kWhite, rng);
+      } else {  // (the training cities: this exact expression, so their draws stay as they were)
+        add_building(mesh, f, ch, rng.uniform(hmin, hmax), Material(kFacade0 + rng.range(0, kFacadeCount - 1)),
+                     building_tint(rng), rng);
+      }
       pos += w;
       if (rng.chance(0.25)) {
         double gap = std::min(rng.uniform(2, 8), std::max(0.0, len - pos));
@@ -148,7 +153,7 @@ void build_blocks(const CityLayout& city, int i0, int i1, int j0, int j1, WorldM
   const double inset = city.half_width() + city.sidewalk_width;
   for (int i = i0; i < i1; ++i)
     for (int j = j0; j < j1; ++j) {
-      Rng rng(hash_ints(city.seed, 0xb10cu, uint64_t(int64_t(i)), uint64_t(int64_t(j))));
+      Rng rng(hash_ints(city.seed, 0xb10cu, uint64_t(int64_t(city.cell(i))), uint64_t(int64_t(city.cell(j)))));
       Footprint b{city.x(i) + inset, city.y(j) + inset, city.x(i + 1) - inset, city.y(j + 1) - inset};
       if (b.x1 - b.x0 < 10 || b.y1 - b.y0 < 10) continue;
       double u = rng.uniform();

@@ -149,7 +149,7 @@ void build_streets(const CityLayout& city, int i0, int i1, int j0, int j1, World
   const double hw = city.half_width(), sw = city.sidewalk_width, ch = city.curb_height;
   for (int i = i0; i <= i1; ++i)
     for (int j = j0; j <= j1; ++j) {
-      Rng rng(hash_ints(city.seed, 0x1e75u, uint64_t(int64_t(i)), uint64_t(int64_t(j))));
+      Rng rng(hash_ints(city.seed, 0x1e75u, uint64_t(int64_t(city.cell(i))), uint64_t(int64_t(city.cell(j)))));
       StreetFrame s{true, city.y(j)};
       const double x = city.x(i);
       flat(mesh, s, kAsphalt, x - hw, x + hw, -hw, hw, 0.0, kWhite, true);  // the intersection
@@ -157,12 +157,12 @@ void build_streets(const CityLayout& city, int i0, int i1, int j0, int j1, World
         for (int corner = -1; corner <= 1; corner += 2)
           add_traffic_light(mesh, {Vector3d(x + corner * (hw + 0.5), city.y(j) + corner * (hw + 0.5), ch), 0.0});
       if (i < i1) {
-        Rng r(hash_ints(city.seed, 0x57u, uint64_t(int64_t(i)), uint64_t(int64_t(j))));
+        Rng r(hash_ints(city.seed, 0x57u, uint64_t(int64_t(city.cell(i))), uint64_t(int64_t(city.cell(j)))));
         const double a0 = x + hw, a1 = city.x(i + 1) - hw;
         street(city, mesh, s, a0, a1, a0, a1, r);
       }
       if (j < j1) {
-        Rng r(hash_ints(city.seed, 0x58u, uint64_t(int64_t(i)), uint64_t(int64_t(j))));
+        Rng r(hash_ints(city.seed, 0x58u, uint64_t(int64_t(city.cell(i))), uint64_t(int64_t(city.cell(j)))));
         StreetFrame sy{false, x};
         const double a0 = city.y(j) + hw, a1 = city.y(j + 1) - hw;
         // y-street sidewalks stop where the x-street sidewalks (which own the corners) begin.

@@ -14,7 +14,29 @@ RouteKind parse_route_kind(const std::string& name) {
   if (name == "straight") return RouteKind::kStraight;
   if (name == "loop") return RouteKind::kLoop;
   if (name == "city") return RouteKind::kCity;
-  throw Error("synth: unknown route '" + name + "' (expected straight, loop or city)");
+  if (name == "figure8") return RouteKind::kFigure8;
+  if (name == "blocks") return RouteKind::kBlocks;
+  if (name == "return") return RouteKind::kReturn;
+  if (name == "repeated") return RouteKind::kRepeated;
+  if (name == "palette") return RouteKind::kPalette;
+  throw Error("synth: unknown route '" + name +
+              "' (expected straight, loop, city, figure8, blocks, return, repeated or palette)");
+}
+
+bool is_revisit_route(RouteKind k) {
+  return k != RouteKind::kStraight && k != RouteKind::kLoop && k != RouteKind::kCity;
+}
+
+void apply_route_city(RouteKind kind, CityLayout* c) {
+  if (!is_revisit_route(kind)) return;
+  c->min_block = 36;  // laps of a few hundred metres: a figure eight is 8 blocks
+  c->max_block = 44;
+  if (kind == RouteKind::kRepeated) {
+    c->min_block = c->max_block = 40;  // every block the same size ...
+    c->repeat_period = 1;              // ... and the same contents
+    c->warp = Warp();                  // unbent, so no block differs by its curvature
+  }
+  if (kind == RouteKind::kPalette) c->single_facade = true;
 }
 
 const char* route_kind_name(RouteKind k) {
@@ -22,6 +44,11 @@ const char* route_kind_name(RouteKind k) {
     case RouteKind::kStraight: return "straight";
     case RouteKind::kLoop: return "loop";
     case RouteKind::kCity: return "city";
+    case RouteKind::kFigure8: return "figure8";
+    case RouteKind::kBlocks: return "blocks";
+    case RouteKind::kReturn: return "return";
+    case RouteKind::kRepeated: return "repeated";
+    case RouteKind::kPalette: return "palette";
   }
   return "?";
 }
@@ -72,6 +99,45 @@ std::vector<Vector2i> plan_route(RouteKind kind, const CityLayout& city, double 
     }
     while (length < min_length_m)
       for (const auto& n : lap) push(n);
+  } else if (kind == RouteKind::kFigure8 || kind == RouteKind::kBlocks || kind == RouteKind::kPalette) {
+    // Fixed laps of lattice steps, as turns relative to the start heading (0 ahead, 1 left,
+    // 2 back, 3 right; mirrored for right-handed drives), repeated until long enough.
+    //   figure8: two diagonal blocks, crossing straight over their shared corner;
+    //   blocks:  around a 2x1 rectangle, then around its first block again (the inner street
+    //            is new, the others are re-driven in the same direction);
+    //   palette: a staircase over ever new streets (never revisits).
+    static const int figure8[] = {0, 1, 1, 0, 3, 2, 2, 3};
+    static const int blocks[] = {0, 0, 1, 2, 2, 3, 0, 1, 2, 3};
+    static const int palette[] = {0, 0, 1};
+    const int* lap = kind == RouteKind::kFigure8 ? figure8 : kind == RouteKind::kBlocks ? blocks : palette;
+    const size_t n = kind == RouteKind::kFigure8 ? 8 : kind == RouteKind::kBlocks ? 10 : 3;
+    const bool mirror = rng.chance(0.5);
+    while (length < min_length_m)
+      for (size_t k = 0; k < n; ++k) {
+        int rel = lap[k];
+        if (mirror && rel % 2 == 1) rel = 4 - rel;
+        push(nodes.back() + dirs[(heading + rel) % 4]);
+      }
+  } else if (kind == RouteKind::kReturn) {
+    // Down a street for about half the drive, around one block (right, right, right), then
+    // back along the same street in the opposite direction, past the start. The car keeps to
+    // the right-hand lane, so the return sees the street from the other lane and direction.
+    // A revisit route cruises at 8-11 m/s (route_drive_style) and slows for its turns, so the
+    // planned length (which assumes 15 m/s) is about 1.75x what is driven: half the drive is
+    // a 3.5th of it.
+    double out = 0;
+    while (out < min_length_m / 3.5) {
+      out += edge_length(city, nodes.back(), nodes.back() + dirs[heading]);
+      push(nodes.back() + dirs[heading]);
+    }
+    for (int turn = 0; turn < 3; ++turn) {
+      heading = (heading + 3) % 4;
+      push(nodes.back() + dirs[heading]);
+    }
+    heading = (heading + 1) % 4;
+    while (length < min_length_m) push(nodes.back() + dirs[heading]);
+  } else if (kind == RouteKind::kRepeated) {
+    while (length < min_length_m) push(nodes.back() + dirs[heading]);
   } else {
     // A bounded district: the walk must turn at its edges, so it comes back to places.
     const int R = 2;

@@ -13,6 +13,7 @@
 #include "ffvo/runtime/error.h"
 #include "ffvo/synth/city.h"
 #include "ffvo/synth/png_io.h"
+#include "ffvo/synth/revisits.h"
 #include "ffvo/synth/scene_renderer.h"
 #include "ffvo/synth/trajectory.h"
 #include "ffvo/viewer/offscreen_context.h"
@@ -110,16 +111,17 @@ SequenceStats generate_sequence(gl::OffscreenContext& ctx, const SequenceOptions
   const auto t_start = std::chrono::steady_clock::now();
   const uint64_t seed = stream_seed(o.seed, o.split);
   Rng rng(seed);
-  const CityLayout city = make_layout(seed, o.split);
+  CityLayout city = make_layout(seed, o.split);
   RouteKind kind = o.route;
   if (!o.route_given) {
     double u = rng.uniform();
     kind = u < 0.5 ? RouteKind::kCity : (u < 0.75 ? RouteKind::kLoop : RouteKind::kStraight);
   }
+  apply_route_city(kind, &city);  // the evaluation routes only
   Rng route_rng = rng.fork(1), path_rng = rng.fork(2), traj_rng = rng.fork(3);
   const auto nodes = plan_route(kind, city, required_path_length(o.frames, o.fps), route_rng);
   const CarPath path = build_car_path(city, nodes, path_rng);
-  const Trajectory tr = make_trajectory(path, city, o.frames, o.fps, traj_rng);
+  const Trajectory tr = make_trajectory(path, city, o.frames, o.fps, traj_rng, route_drive_style(kind));
 
   int i0 = 0, i1 = 0, j0 = 0, j1 = 0;
   for (const auto& n : nodes) {
@@ -147,11 +149,13 @@ SequenceStats generate_sequence(gl::OffscreenContext& ctx, const SequenceOptions
   // PNG encoding and writing of frame k overlaps rendering of frame k + 1.
   std::future<void> pending;
   FrameImage frame;
+  RevisitRecorder revisits(k, RevisitOptions());
   double render_s = 0;
   for (int f = 0; f < o.frames; ++f) {
     auto t0 = std::chrono::steady_clock::now();
     renderer.render(tr.poses[size_t(f)], &frame);
     render_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    revisits.add_frame(tr.poses[size_t(f)], frame.z);
     if (pending.valid()) pending.get();
     pending = std::async(std::launch::async, [dir, f, img = frame, max_depth = o.max_depth] {
       write_frame(dir, f, img, max_depth);
@@ -165,6 +169,7 @@ SequenceStats generate_sequence(gl::OffscreenContext& ctx, const SequenceOptions
   std::string times;
   for (double t : tr.times) times += fmt("%.6e", t) + "\n";
   write_file_atomic(dir + "/times.txt", times);
+  write_file_atomic(dir + "/revisits.txt", revisits_text(revisits, revisits.pairs()));
   std::string info;
   info += "generator = ffvo_synth 1\n";
   info += "seed = " + std::to_string(o.seed) + "\n";

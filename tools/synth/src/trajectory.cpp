@@ -32,8 +32,21 @@ constexpr double kAccel = 1.5, kDecel = 2.5, kLateral = 2.2;  // m/s^2
 
 double required_path_length(int frames, double fps) { return kMaxSpeed * frames / fps + 60.0; }
 
+DriveStyle route_drive_style(RouteKind kind) {
+  DriveStyle d;
+  if (is_revisit_route(kind)) {
+    d.slow_share = 0;
+    d.cruise_lo = 8.0;
+    d.cruise_hi = 11.0;
+    d.stop_at_turn = 0.1;
+    d.stop_straight = 0.05;
+    d.traffic = 0;
+  }
+  return d;
+}
+
 Trajectory make_trajectory(const CarPath& path, const CityLayout& city, int frames, double fps,
-                           Rng& rng) {
+                           Rng& rng, const DriveStyle& style) {
   if (frames <= 0) throw Error("synth: frame count must be positive");
   if (!(fps > 0 && fps <= 1000)) throw Error("synth: fps must be in (0, 1000]");
   const auto& S = path.samples;
@@ -43,7 +56,7 @@ Trajectory make_trajectory(const CarPath& path, const CityLayout& city, int fram
   // Speed limits per sample.
   int edges = S.back().edge + 1;
   std::vector<double> cruise(static_cast<size_t>(edges));
-  for (auto& c : cruise) c = rng.chance(0.15) ? rng.uniform(3.0, 6.0) : rng.uniform(6.0, kMaxSpeed);
+  for (auto& c : cruise) c = rng.chance(style.slow_share) ? rng.uniform(3.0, 6.0) : rng.uniform(style.cruise_lo, style.cruise_hi);
   std::vector<double> v(N), dwell(N, 0.0);
   for (size_t i = 0; i < N; ++i)
     v[i] = std::min(cruise[size_t(S[i].edge)], std::sqrt(kLateral / std::max(1e-4, std::fabs(S[i].curvature))));
@@ -57,10 +70,10 @@ Trajectory make_trajectory(const CarPath& path, const CityLayout& city, int fram
     dwell[i] += wait;
   };
   for (size_t k = 0; k < path.node_s.size(); ++k)
-    if (rng.chance(path.node_turns[k] ? 0.4 : 0.25))
+    if (rng.chance(path.node_turns[k] ? style.stop_at_turn : style.stop_straight))
       stop_at(path.node_s[k] - city.half_width() - 4.0, rng.uniform(0.5, 4.0));
   for (int e = 0; e < edges; ++e)
-    if (rng.chance(0.12)) {  // stop-and-go in traffic somewhere along the street
+    if (rng.chance(style.traffic)) {  // stop-and-go in traffic somewhere along the street
       double lo = 1e30, hi = -1e30;
       for (const auto& p : S)
         if (p.edge == e) lo = std::min(lo, p.s), hi = std::max(hi, p.s);

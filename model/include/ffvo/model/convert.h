@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "ffvo/model/config.h"
+#include "ffvo/model/run_defaults.h"
 #include "ffvo/runtime/json.h"
 
 namespace ffvo::model {
@@ -25,6 +26,9 @@ struct ConvertOptions {
   bool keep_16bit_given = false;
   std::string config_path;  // flat JSON file overriding the checkpoints' metadata
   bool drop_pi3_camera = false;  // leave pi3's camera branch out of the blob
+  // The settings the model was trained for, stored as KV metadata (run_defaults.h); unset
+  // fields are left out of the blob.
+  RunDefaults run_defaults;
 };
 
 // Layers kept out of int8 by default (spec/runtime.md 3.3: the first and last layers are the

@@ -39,7 +39,16 @@ struct SimNoise {
   double feature_noise = 0.05;
   double covisible_dist = 12;       // m, for the loop re-run
   double covisible_angle_deg = 40;
+  // Noise the back end does not assume (issue 16 §1; all off by default). Unlike the per-chunk
+  // terms above, these are shared by the chunks that overlap, so alignment cannot remove them:
+  double log_scale_walk = 0;        // std per frame of a random walk of log-scale along the drive
+  double rot_drift_deg = 0;         // std per frame of a correlated (AR(1), 0.98) angular rate, deg
+  int64_t bad_scale_chunk = -1;     // this chunk's point maps 2x too far (its poses not)
 };
+
+// The chunk without the frames in `drop` (what a chunk whose overlap lost half its frames looks
+// like to the back end).
+ChunkData without_frames(const ChunkData& c, const std::vector<int64_t>& drop);
 
 class KittiChunkSimulator {
  public:

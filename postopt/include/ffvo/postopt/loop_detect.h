@@ -14,6 +14,10 @@ struct LoopDetectOptions {
   int min_gap = 240;       // frames; closer pairs are already tied by the chunk chain
   int nms_radius = 25;     // frames: an accepted (i, j) suppresses (i', j') with both ends within
   int max_loops = 200;
+  // Standardise each feature dimension over the drive (subtract its mean, divide by its spread)
+  // before the cosine. The shipped network's camera tokens share a large common component (raw
+  // cosine 0.95-0.9998 between any two frames of a drive), which hides the place-specific part.
+  bool standardize = false;
 };
 
 struct LoopCandidate {

@@ -25,6 +25,8 @@ struct PostoptOptions {
   bool loops = true;
   double sigma_per_residual = 0.3;  // edge sigma = this x alignment rel_rmse (>= sigma_floor)
   double sigma_floor = 1e-4;
+  // A sequential alignment below this inlier share or above this relative RMS flags its chunk.
+  double bad_inlier_fraction = 0.5, bad_rel_rmse = 0.08;
 };
 
 struct LoopRecord {
@@ -36,8 +38,16 @@ struct LoopRecord {
   bool injected = false;      // candidate came from add_loop_candidates
 };
 
+// A chunk whose alignment to its predecessor looks wrong (few inliers, large residual, or an
+// overlap with frames missing): reported by id in report.json and by the front ends on stderr.
+struct BadChunk {
+  int64_t id = -1;
+  std::string reason;
+};
+
 struct PostoptReport {
   size_t n_chunks = 0, n_frames = 0;
+  std::vector<BadChunk> bad_chunks;
   std::vector<AlignResult> sequential;  // chunk k-1 <- chunk k, index k-1
   std::vector<LoopRecord> loops;
   PoseGraphReport graph;

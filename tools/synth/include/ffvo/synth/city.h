@@ -21,6 +21,13 @@ struct CityLayout {
   double min_block = 45, max_block = 100;  // spacing of lattice lines
   double height_scale = 1;    // building heights
   Warp warp;
+  // Look-alike cities for the adversarial routes (route.h apply_route_city); both off in
+  // make_layout, so the training cities are unchanged.
+  int repeat_period = 0;      // > 0: block and street contents hashed on lattice indices mod this
+  bool single_facade = false; // every building gets the first facade texture and one tint
+
+  // The lattice index a place's contents are hashed on.
+  int cell(int i) const { return repeat_period > 0 ? ((i % repeat_period) + repeat_period) % repeat_period : i; }
 
   double half_width() const { return lanes * lane_width + parking_width; }
   double x(int i) const;      // lattice line positions, x(0) = y(0) = 0

@@ -12,9 +12,20 @@
 
 namespace ffvo::synth {
 
-enum class RouteKind { kStraight, kLoop, kCity };
+// The first three are the training routes (a seed draws among them). The others exist for the
+// loop-closure evaluation (docs/synth.md "Revisit routes"): real revisits (figure8, blocks,
+// return) and drives built to fool place recognition (repeated, palette).
+enum class RouteKind { kStraight, kLoop, kCity, kFigure8, kBlocks, kReturn, kRepeated, kPalette };
 RouteKind parse_route_kind(const std::string& name);  // throws ffvo::Error on an unknown name
 const char* route_kind_name(RouteKind k);
+// True for the evaluation routes: smaller blocks, a steadier drive (route_drive_style) and,
+// for the adversarial ones, a city changed to look alike (apply_route_city).
+bool is_revisit_route(RouteKind k);
+
+// What a revisit route changes in the city: smaller blocks (laps fit a few hundred frames);
+// `repeated`: one block and one street repeated everywhere, unbent; `palette`: one facade and
+// one tint for every building. Leaves the training routes' cities untouched.
+void apply_route_city(RouteKind kind, CityLayout* city);
 
 // Lattice nodes (i, j); consecutive nodes are lattice neighbours, the walk never turns back,
 // and its lattice length is at least `min_length_m`. Loop routes repeat one closed block

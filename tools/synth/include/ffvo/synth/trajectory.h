@@ -21,7 +21,17 @@ struct Trajectory {
 // The path length a sequence of `frames` at `fps` may need (it never drives faster).
 double required_path_length(int frames, double fps);
 
+// How the car is driven. The defaults are the training drives'; the revisit routes drive
+// steadier (no slow streets, no traffic, few stops), so that a lap takes a predictable few
+// hundred frames.
+struct DriveStyle {
+  double slow_share = 0.15;              // streets at 3-6 m/s
+  double cruise_lo = 6.0, cruise_hi = kMaxSpeed;
+  double stop_at_turn = 0.4, stop_straight = 0.25, traffic = 0.12;
+};
+DriveStyle route_drive_style(RouteKind kind);
+
 Trajectory make_trajectory(const CarPath& path, const CityLayout& city, int frames, double fps,
-                           Rng& rng);
+                           Rng& rng, const DriveStyle& style = DriveStyle());
 
 }  // namespace ffvo::synth
