@@ -84,3 +84,33 @@ TEST(Window, RendersTogglesAndTakesScreenshots) {
   std::remove(shot.c_str());
   rmdir(w.screenshot_dir.c_str());
 }
+
+TEST(Window, EyeDomeLightingDarkensAKerbInTheWindowToo) {
+  const char* display = std::getenv("DISPLAY");
+  if (!display || !*display) GTEST_SKIP() << "DISPLAY is not set: the window backend needs an X server (run under xvfb-run -a)";
+  std::vector<float> xyz;  // a road and a pavement 0.5 higher, four points a unit
+  for (double x = 0.25; x < 64; x += 0.5)
+    for (double y = 0.25; y < 48; y += 0.5) xyz.insert(xyz.end(), {float(x), float(y), x >= 32 ? 0.5f : 0.0f});
+  Scene s;
+  s.points = {xyz.size() / 3, xyz.data(), nullptr, nullptr, nullptr};
+  RenderOptions opt;
+  opt.colour = ColourMode::kMono;
+  opt.show_legend = opt.show_grid = opt.show_scale_bar = false;
+  opt.point_size = 2;
+  WindowOptions w;
+  w.width = 128;
+  w.height = 96;
+  w.visible = false;
+  WindowViewer v(s, opt, w);
+  auto dark = [&] {
+    v.render_frame();
+    const Image img = v.read_back_buffer();
+    size_t n = 0;
+    for (size_t i = 0; i < img.rgb.size(); i += 3) n += img.rgb[i] > 40 && img.rgb[i] < 150;
+    return n;
+  };
+  EXPECT_EQ(dark(), 0u);
+  v.key(GLFW_KEY_E);
+  EXPECT_TRUE(v.options().edl);
+  EXPECT_GT(dark(), 20u);
+}

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "ffvo/runtime/error.h"
+#include "ffvo/viewer/framing.h"
 
 namespace ffvo::viewer {
 
@@ -114,12 +115,12 @@ Camera top_down_camera(const Scene& s, const TopDownSpec& spec, int width, int h
   const Vec3 up = normalized(spec.up);
   const Vec3 north = default_north(s, up, spec.north);
   const Vec3 right = normalized(cross(north, up));
-  Range rr, rn, rh;
-  for_each_content(s, [&](Vec3 p) {
-    rr.add(dot(p, right));
-    rn.add(dot(p, north));
-    rh.add(dot(p, up));
-  });
+  Range rh;  // every height, so that nothing is clipped by depth
+  for_each_content(s, [&](Vec3 p) { rh.add(dot(p, up)); });
+  // The image is fitted to percentile bounds, so a few stray points do not shrink the map.
+  Range rr, rn;
+  const Bounds1 br = robust_bounds(s, right), bn = robust_bounds(s, north);
+  if (br.valid) rr.add(br.lo), rr.add(br.hi), rn.add(bn.lo), rn.add(bn.hi);
   if (!(rh.size() >= 0)) rh.lo = rh.hi = 0;  // no content: heights are irrelevant
   Vec3 centre = spec.centre;
   double mpp = spec.metres_per_pixel;
@@ -141,7 +142,10 @@ Camera top_down_camera(const Scene& s, const TopDownSpec& spec, int width, int h
   c.centre = centre;
   c.view = rows_view(right, north, up, eye);
   const double hw = 0.5 * width * mpp, hh = 0.5 * height * mpp;
-  c.proj = orthographic(-hw, hw, -hh, hh, 0.5, rh.size() + 2.0 + 1e-3 * (rh.size() + 1));
+  c.span = height * mpp;
+  c.near = 0.5;
+  c.far = rh.size() + 2.0 + 1e-3 * (rh.size() + 1);
+  c.proj = orthographic(-hw, hw, -hh, hh, c.near, c.far);
   return c;
 }
 
@@ -166,29 +170,32 @@ Camera chase_camera(const Scene& s, const ChaseSpec& spec, int width, int height
   }
   if (norm(fwd) < 1e-9) fwd = default_north(s, up, {0, 0, 0});
   fwd = normalized(fwd);
-  const Vec3 eye = p - fwd * spec.back + up * spec.above;
+  const double u = spec.unit > 0 ? spec.unit : scene_unit(s);
+  const Vec3 eye = p - fwd * (spec.back * u) + up * (spec.above * u);
+  const Vec3 focus = p + fwd * (spec.ahead * u);
   Camera c;
   c.width = width;
   c.height = height;
-  c.view = look_at(eye, p + fwd * spec.ahead, up);
-  c.proj = perspective(spec.fov_y_deg, double(width) / height, 0.1, 20000.0);
+  c.view = look_at(eye, focus, up);
+  c.span = 2 * norm(p - eye) * std::tan(spec.fov_y_deg * kPi / 360.0);
+  c.near = 0.01 * u;
+  c.far = std::max(2000.0 * u, 4 * robust_extent(s));
+  c.proj = perspective(spec.fov_y_deg, double(width) / height, c.near, c.far);
   return c;
 }
 
 OrbitSpec orbit_fit(const Scene& s) {
-  Range rx, ry, rz;
-  for_each_content(s, [&](Vec3 p) {
-    rx.add(p.x);
-    ry.add(p.y);
-    rz.add(p.z);
-  });
   OrbitSpec o;
-  if (!(rx.size() >= 0)) return o;
+  const Bounds1 bx = robust_bounds(s, {1, 0, 0}), by = robust_bounds(s, {0, 1, 0}), bz = robust_bounds(s, {0, 0, 1});
+  if (!bx.valid) return o;
+  Range rx, ry, rz;
+  rx.add(bx.lo), rx.add(bx.hi), ry.add(by.lo), ry.add(by.hi), rz.add(bz.lo), rz.add(bz.hi);
   o.target = {rx.mid(), ry.mid(), rz.mid()};
   const double radius = 0.5 * std::sqrt(rx.size() * rx.size() + ry.size() * ry.size() +
                                         rz.size() * rz.size());
   // The bounding sphere fills the view's height; a flat map seen obliquely still fits.
-  o.distance = std::max(1.0, 0.8 * radius / std::tan(o.fov_y_deg * kPi / 360.0));
+  o.distance = 0.8 * radius / std::tan(o.fov_y_deg * kPi / 360.0);
+  if (!(o.distance > 0)) o.distance = scene_unit(s);  // a single point or pose
   return o;
 }
 
@@ -205,8 +212,10 @@ Camera orbit_camera(const Scene& s, const OrbitSpec& spec, int width, int height
   c.width = width;
   c.height = height;
   c.view = look_at(spec.target + dir * spec.distance, spec.target, up);
-  c.proj = perspective(spec.fov_y_deg, double(width) / height, spec.distance * 1e-3,
-                       spec.distance * 100.0);
+  c.span = 2 * spec.distance * std::tan(spec.fov_y_deg * kPi / 360.0);
+  c.near = spec.distance * 1e-3;
+  c.far = spec.distance * 100.0;
+  c.proj = perspective(spec.fov_y_deg, double(width) / height, c.near, c.far);
   return c;
 }
 

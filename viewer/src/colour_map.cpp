@@ -41,6 +41,7 @@ ColourRange colour_range(const Scene& s, ColourMode mode) {
   ColourRange r;
   switch (mode) {
     case ColourMode::kRgb:
+    case ColourMode::kMono:
       break;
     case ColourMode::kHeight:
       r.lo = height_percentile(s, 0.01);
@@ -81,6 +82,8 @@ std::array<uint8_t, 3> point_colour(const Scene& s, ColourMode mode, const Colou
       return ramp_colour(p.confidence[i]);
     case ColourMode::kFrame:
       return ramp_colour(double(p.frame[i]) / r.hi);
+    case ColourMode::kMono:
+      return {{200, 200, 200}};
   }
   return {{0, 0, 0}};
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "ffvo/viewer/framing.h"
 #include "font5x7.h"
 
 namespace ffvo::viewer {
@@ -55,25 +56,15 @@ void build_world_lists(const Scene& s, const Camera& c, const RenderOptions& opt
   const Vec3 up = normalized(s.up);
   Vec3 e1, e2;
   ground_axes(c, up, &e1, &e2);
-  // Content extent on the ground plane, for the grid and the automatic frustum size.
-  double lo1 = 1e300, hi1 = -1e300, lo2 = 1e300, hi2 = -1e300;
-  auto extend = [&](Vec3 p) {
-    lo1 = std::min(lo1, dot(p, e1)), hi1 = std::max(hi1, dot(p, e1));
-    lo2 = std::min(lo2, dot(p, e2)), hi2 = std::max(hi2, dot(p, e2));
-  };
-  const size_t step = std::max<size_t>(1, s.points.count / 200000);
-  for (size_t i = 0; i < s.points.count; i += step) {
-    const float* p = s.points.xyz + i * 3;
-    extend({p[0], p[1], p[2]});
-  }
-  for (const TrajectoryView& t : s.trajectories)
-    for (size_t i = 0; i < t.count; ++i) extend(pose_at(t, i));
+  // Content extent on the ground plane (percentile bounds: stray points do not blow up the grid).
+  const Bounds1 g1 = robust_bounds(s, e1), g2 = robust_bounds(s, e2);
+  double lo1 = g1.lo, hi1 = g1.hi, lo2 = g2.lo, hi2 = g2.hi;
   if (c.orthographic) {  // the grid covers the whole image
     const double hw = 0.5 * c.width * c.metres_per_pixel, hh = 0.5 * c.height * c.metres_per_pixel;
     lo1 = dot(c.centre, e1) - hw, hi1 = dot(c.centre, e1) + hw;
     lo2 = dot(c.centre, e2) - hh, hi2 = dot(c.centre, e2) + hh;
   }
-  const double extent = std::max({hi1 - lo1, hi2 - lo2, 1e-3});
+  const double extent = std::max({hi1 - lo1, hi2 - lo2, 1e-9});
 
   if (opt.show_grid) {
     const double spacing =
@@ -94,12 +85,21 @@ void build_world_lists(const Scene& s, const Camera& c, const RenderOptions& opt
   }
 
   if (opt.show_frustums && opt.show_trajectories) {  // frustums belong to their trajectory
-    const double size = opt.frustum_size > 0 ? opt.frustum_size
-                        : c.orthographic     ? 14.0 * c.metres_per_pixel * std::max(1, c.height / 720)
-                                             : 1.2;
     for (const TrajectoryView& t : s.trajectories) {
       if (!t.rotations || t.count == 0) continue;
       const size_t every = opt.frustum_every ? opt.frustum_every : std::max<size_t>(1, t.count / 40);
+      // Sized to the view (a thirtieth of what the image height covers at its focus), and never
+      // longer than half the path between two drawn frustums, so they cannot run off-screen.
+      double size = opt.frustum_size;
+      if (!(size > 0)) {
+        size = c.orthographic ? 14.0 * c.metres_per_pixel * std::max(1, c.height / 720)
+               : c.span > 0   ? c.span / 30
+                              : extent / 40;
+        double path = 0;
+        for (size_t i = 1; i < t.count; ++i) path += norm(pose_at(t, i) - pose_at(t, i - 1));
+        const double spacing = path / double(t.count) * double(every);
+        if (spacing > 0 && t.count > 1) size = std::min(size, 0.5 * spacing);
+      }
       const std::array<uint8_t, 3> col = lighter(t.rgb);
       for (size_t i = 0; i < t.count; i += every) {
         const double* r = t.rotations + i * 9;
@@ -158,14 +158,15 @@ void rect(DrawLists* out, int image_h, double x0, double y0_top, double x1, doub
   out->ui_triangles.insert(out->ui_triangles.end(), {a, b, d, a, d, e});
 }
 
-std::string format_length(double metres) {
-  char buf[32];
-  if (metres >= 1000)
-    std::snprintf(buf, sizeof buf, "%g km", metres / 1000);
-  else if (metres >= 1)
-    std::snprintf(buf, sizeof buf, "%g m", metres);
+// Metres only on a metric run; a monocular run's lengths are in its own arbitrary units.
+std::string format_length(double length, bool metric) {
+  char buf[48];
+  if (!metric)
+    std::snprintf(buf, sizeof buf, "%g units", length);
+  else if (length >= 1000)
+    std::snprintf(buf, sizeof buf, "%g km", length / 1000);
   else
-    std::snprintf(buf, sizeof buf, "%g m", metres);
+    std::snprintf(buf, sizeof buf, "%g m", length);
   return buf;
 }
 
@@ -198,7 +199,7 @@ void build_overlay(const Scene& s, const Camera& c, const RenderOptions& opt,
     rect(out, c.height, x0, y_bar, x0 + px, y_bar + 4.0 * ui, white);
     rect(out, c.height, x0, y_bar - 6.0 * ui, x0 + 2.0 * ui, y_bar + 4.0 * ui, white);
     rect(out, c.height, x0 + px - 2.0 * ui, y_bar - 6.0 * ui, x0 + px, y_bar + 4.0 * ui, white);
-    text.write(x0 + 6.0 * ui, y_bar - 20.0 * ui, format_length(metres), white);
+    text.write(x0 + 6.0 * ui, y_bar - 20.0 * ui, format_length(metres, opt.metric), white);
   }
 
   if (!opt.show_legend) return;
@@ -208,7 +209,7 @@ void build_overlay(const Scene& s, const Camera& c, const RenderOptions& opt,
   if (opt.show_points && stats.points_total) {
     text.write(margin, y, mode, white);
     y += text.line_height();
-    if (opt.colour != ColourMode::kRgb) {
+    if (opt.colour != ColourMode::kRgb && opt.colour != ColourMode::kMono) {
       const double w = 160.0 * ui, h = 8.0 * ui;
       for (int i = 0; i < 64; ++i)
         rect(out, c.height, margin + w * i / 64, y, margin + w * (i + 1) / 64, y + h, ramp_colour(i / 63.0));
@@ -218,7 +219,8 @@ void build_overlay(const Scene& s, const Camera& c, const RenderOptions& opt,
         std::snprintf(hi, sizeof hi, "%.0f", range.hi);
       } else {
         std::snprintf(lo, sizeof lo, "%.3g", range.lo);
-        std::snprintf(hi, sizeof hi, "%.3g %s", range.hi, range.unit.c_str());
+        std::snprintf(hi, sizeof hi, "%.3g %s", range.hi,
+                      range.unit == "m" && !opt.metric ? "units" : range.unit.c_str());
       }
       text.write(margin + w + 8.0 * ui, y, std::string(lo) + " TO " + hi, grey);
       y += text.line_height();

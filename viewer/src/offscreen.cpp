@@ -7,6 +7,7 @@
 
 #include "ffvo/runtime/error.h"
 #include "ffvo/viewer/offscreen_context.h"
+#include "framebuffer.h"
 
 namespace ffvo::viewer {
 
@@ -15,33 +16,6 @@ namespace {
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
-
-class Framebuffer {
- public:
-  Framebuffer(const gl::Functions& gl, int w, int h) : gl_(gl) {
-    gl.GenFramebuffers(1, &fbo_);
-    gl.BindFramebuffer(GL_FRAMEBUFFER, fbo_);
-    gl.GenRenderbuffers(2, rb_);
-    gl.BindRenderbuffer(GL_RENDERBUFFER, rb_[0]);
-    gl.RenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, w, h);
-    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb_[0]);
-    gl.BindRenderbuffer(GL_RENDERBUFFER, rb_[1]);
-    gl.RenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, w, h);
-    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rb_[1]);
-    if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-      throw Error("offscreen: cannot make a " + std::to_string(w) + "x" + std::to_string(h) +
-                  " framebuffer");
-  }
-  ~Framebuffer() {
-    gl_.BindFramebuffer(GL_FRAMEBUFFER, 0);
-    gl_.DeleteRenderbuffers(2, rb_);
-    gl_.DeleteFramebuffers(1, &fbo_);
-  }
-
- private:
-  const gl::Functions& gl_;
-  GLuint fbo_ = 0, rb_[2] = {0, 0};
-};
 
 }  // namespace
 
@@ -72,31 +46,51 @@ Image render_offscreen(const Scene& s, const Camera& camera, const RenderOptions
   gl.Finish();
   t.draw_s = seconds_since(t0);
   t0 = std::chrono::steady_clock::now();
-  std::vector<uint8_t> rgba(size_t(camera.width) * camera.height * 4);
-  gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
-  gl.ReadPixels(0, 0, camera.width, camera.height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
-  if (gl.GetError() != GL_NO_ERROR) throw Error("offscreen: reading the image back failed");
-  Image img;
-  img.width = camera.width;
-  img.height = camera.height;
-  img.rgb.resize(size_t(camera.width) * camera.height * 3);
+  Image img = read_image(gl, camera.width, camera.height);
   bool any = false;
-  for (int y = 0; y < camera.height; ++y) {
-    const uint8_t* src = rgba.data() + size_t(camera.height - 1 - y) * camera.width * 4;
-    uint8_t* dst = img.rgb.data() + size_t(y) * camera.width * 3;
-    for (int x = 0; x < camera.width; ++x) {
-      for (int a = 0; a < 3; ++a) {
-        dst[x * 3 + a] = src[x * 4 + a];
-        any = any || src[x * 4 + a] != opt.background[a];
-      }
-    }
-  }
+  for (size_t i = 0; i < img.rgb.size() && !any; i += 3)
+    any = img.rgb[i] != opt.background[0] || img.rgb[i + 1] != opt.background[1] || img.rgb[i + 2] != opt.background[2];
   t.readback_s = seconds_since(t0);
   if (!any)
     throw Error("the rendered image is all background: nothing in the view was drawn");
   if (stats) *stats = r.stats();
   if (timing) *timing = t;
   return img;
+}
+
+}  // namespace ffvo::viewer
+
+namespace ffvo::viewer {
+
+struct OffscreenRenderer::Impl {
+  gl::OffscreenContext ctx;
+  Framebuffer fb;
+  Renderer renderer;
+  int width, height;
+  Impl(int w, int h) : fb(ctx.gl(), w, h), renderer(ctx.gl()), width(w), height(h) {}
+};
+
+OffscreenRenderer::OffscreenRenderer(const Scene& s, const RenderOptions& opt, int width, int height) {
+  check_scene(s, "scene");
+  if (width < 1 || height < 1 || width > 16384 || height > 16384)
+    throw Error("offscreen: image size " + std::to_string(width) + "x" + std::to_string(height) +
+                " is outside 1..16384");
+  impl_.reset(new Impl(width, height));
+  impl_->renderer.set_scene(s, opt);
+}
+
+OffscreenRenderer::~OffscreenRenderer() = default;
+
+Image OffscreenRenderer::render(const Camera& camera, const RenderOptions& opt,
+                                const std::vector<TrajectoryView>& trajectories) {
+  if (camera.width != impl_->width || camera.height != impl_->height)
+    throw Error("offscreen: the camera is not the renderer's size");
+  impl_->ctx.make_current();
+  impl_->fb.bind();
+  impl_->renderer.set_trajectories(trajectories);
+  impl_->renderer.draw(camera, opt);
+  impl_->ctx.gl().Finish();
+  return read_image(impl_->ctx.gl(), camera.width, camera.height);
 }
 
 }  // namespace ffvo::viewer

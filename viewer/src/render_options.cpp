@@ -9,7 +9,8 @@ ColourMode parse_colour_mode(const std::string& name) {
   if (name == "height") return ColourMode::kHeight;
   if (name == "confidence") return ColourMode::kConfidence;
   if (name == "frame") return ColourMode::kFrame;
-  throw Error("unknown colour mode '" + name + "' (use rgb, height, confidence or frame)");
+  if (name == "mono") return ColourMode::kMono;
+  throw Error("unknown colour mode '" + name + "' (use rgb, height, confidence, frame or mono)");
 }
 
 const char* colour_mode_name(ColourMode m) {
@@ -18,6 +19,7 @@ const char* colour_mode_name(ColourMode m) {
     case ColourMode::kHeight: return "height";
     case ColourMode::kConfidence: return "confidence";
     case ColourMode::kFrame: return "frame";
+    case ColourMode::kMono: return "mono";
   }
   return "?";
 }

@@ -8,6 +8,7 @@
 
 #include "colour_map.h"
 #include "draw_lists.h"
+#include "edl_pass.h"
 #include "ffvo/runtime/error.h"
 
 namespace ffvo::viewer {
@@ -53,6 +54,7 @@ struct Renderer::Impl {
   ColourMode uploaded_mode = ColourMode::kRgb;
   size_t uploaded_budget = ~size_t(0);
   double ground_height = 0;
+  std::unique_ptr<EdlPass> edl;  // made on first use
 
   GLuint compile(GLenum type, const char* src) {
     const GLuint s = gl.CreateShader(type);
@@ -125,6 +127,7 @@ Renderer::Renderer(const gl::Functions& gl) : impl_(new Impl) {
 Renderer::~Renderer() {
   Impl& m = *impl_;
   m.free_chunks();
+  m.edl.reset();
   m.gl.DeleteBuffers(1, &m.dyn_vbo);
   m.gl.DeleteVertexArrays(1, &m.dyn_vao);
   m.gl.DeleteProgram(m.program);
@@ -148,6 +151,8 @@ void Renderer::set_scene(const Scene& s, const RenderOptions& opt) {
   impl_->uploaded_budget = ~size_t(0);
   update_points(opt);
 }
+
+void Renderer::set_trajectories(const std::vector<TrajectoryView>& t) { impl_->scene.trajectories = t; }
 
 void Renderer::update_points(const RenderOptions& opt) {
   Impl& m = *impl_;
@@ -207,19 +212,31 @@ void Renderer::draw(const Camera& camera, const RenderOptions& opt) {
   gl.UseProgram(m.program);
   m.set_mvp(camera.view_proj());
 
+  auto draw_points = [&] {
+    gl.Uniform1f(m.loc_point_size, opt.point_size);
+    for (const Chunk& c : m.chunks) {
+      gl.BindVertexArray(c.vao);
+      gl.DrawArrays(GL_POINTS, 0, c.count);
+    }
+  };
+  // Eye-dome lighting needs the clip range to linearize depth; cameras made by hand may lack it.
+  const bool edl = opt.edl && opt.show_points && !m.chunks.empty() && camera.near > 0 && camera.far > camera.near;
+  if (edl) {  // points first, shaded into the bound framebuffer with their depth; lines after
+    if (!m.edl) m.edl.reset(new EdlPass(gl));
+    m.edl->begin(camera);
+    gl.UseProgram(m.program);
+    draw_points();
+    m.edl->end(camera, opt);
+    gl.UseProgram(m.program);
+  }
+
   DrawLists lists;
   build_world_lists(m.scene, camera, opt, m.ground_height, &lists);
   gl.Uniform1f(m.loc_point_size, 1.0f);
   gl.LineWidth(1.0f);
   m.draw_list(lists.grid, GL_LINES);
 
-  if (opt.show_points) {
-    gl.Uniform1f(m.loc_point_size, opt.point_size);
-    for (const Chunk& c : m.chunks) {
-      gl.BindVertexArray(c.vao);
-      gl.DrawArrays(GL_POINTS, 0, c.count);
-    }
-  }
+  if (opt.show_points && !edl) draw_points();
   gl.LineWidth(1.0f);
   m.draw_list(lists.frustums, GL_LINES);
   gl.LineWidth(opt.line_width);

@@ -225,6 +225,8 @@ void WindowViewer::key(int k) {
     case GLFW_KEY_4:
       if (scene_.points.frame || !scene_.points.count) opt_.colour = ColourMode::kFrame;
       break;
+    case GLFW_KEY_5: opt_.colour = ColourMode::kMono; break;
+    case GLFW_KEY_E: opt_.edl = !opt_.edl; break;
     case GLFW_KEY_V:
       view_ = view_ == ViewMode::kTopDown ? ViewMode::kChase
               : view_ == ViewMode::kChase ? ViewMode::kOrbit : ViewMode::kTopDown;
@@ -279,7 +281,7 @@ void WindowViewer::scroll(double dy) {
   if (view_ == ViewMode::kTopDown)
     top_zoom_ = std::max(1e-3, std::min(1e5, top_zoom_ / f));
   else
-    orbit_.distance = std::max(0.05, orbit_.distance * f);
+    orbit_.distance = std::max(1e-9, orbit_.distance * f);  // no metric floor: a run may span 0.3 units
 }
 
 }  // namespace ffvo::viewer

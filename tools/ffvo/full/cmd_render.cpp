@@ -27,9 +27,12 @@
 #include "ffvo/postopt/trajectory_io.h"
 #include "ffvo/runtime/atomic_file.h"
 #include "ffvo/runtime/error.h"
+#include "ffvo/runtime/json.h"
 #include "ffvo/viewer/camera.h"
+#include "ffvo/viewer/framing.h"
 #include "ffvo/viewer/offscreen.h"
 #include "ffvo/viewer/window.h"
+#include "render_video.h"
 
 namespace ffvo::cli {
 
@@ -144,6 +147,29 @@ map::Cloud fuse_synthetic_stream(const TrajectoryArrays& traj, const viewer::Vec
   return fused.extract(uint32_t(a.i("min-count")));
 }
 
+// Whether lengths are metres: --metric / --units m, or, with --units auto, the "units" field of
+// the manifest.json that `ffvo run` writes next to map.ply ("metres" after --camera-height).
+bool input_is_metric(const Args& a) {
+  const std::string u = a.str("units");
+  if (u != "auto" && u != "m" && u != "units") throw Error("--units must be auto, m or units, not '" + u + "'");
+  if (a.has("metric")) {
+    if (u == "units") throw Error("--metric contradicts --units units");
+    return true;
+  }
+  if (u != "auto") return u == "m";
+  const std::string cloud = a.str("cloud");
+  if (cloud.empty()) return false;
+  const size_t slash = cloud.find_last_of('/');
+  const std::string manifest = (slash == std::string::npos ? std::string(".") : cloud.substr(0, slash)) + "/manifest.json";
+  std::ifstream f(manifest);
+  if (!f) return false;
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const Json m = Json::parse(ss.str(), manifest);  // a damaged manifest is an error, not "units"
+  const Json* units = m.find("units");
+  return units && units->is_string() && units->as_string() == "metres";
+}
+
 void add_options(Args& a, bool window) {
   a.option("cloud", "", "point cloud, .ply or .pcd")
       .option("traj", "", "estimated trajectory (camera-to-world poses)")
@@ -170,10 +196,16 @@ void add_options(Args& a, bool window) {
       .option("pitch", "35", "orbit pitch, degrees")
       .option("distance", "", "orbit distance (default: fits the content)")
       .option("up", "", "world up x,y,z (default: from the trajectory's rotations, else 0,0,1)")
-      .option("color", "rgb", "rgb, height, confidence or frame")
+      .option("color", "rgb", "rgb, height, confidence, frame or mono")
+      .flag("edl", "eye-dome lighting (default for uncoloured views: mono, or rgb on a cloud without colours)")
+      .flag("no-edl", "no eye-dome lighting")
+      .option("edl-strength", "1", "eye-dome lighting strength")
+      .option("edl-radius", "1.5", "eye-dome lighting neighbour distance, pixels")
       .option("width", window ? "1280" : "1920", "image width")
       .option("height", window ? "720" : "1080", "image height")
-      .option("point-size", "1", "point size, pixels")
+      .option("point-size", "auto", "point size, pixels (auto: closes the gaps of a sparse cloud, 1..6)")
+      .option("units", "auto", "m or units: what the scale bar and legend say (auto: the run's manifest.json)")
+      .flag("metric", "the input is in metres (same as --units m)")
       .option("line-width", "", "trajectory line width, pixels (default: 3 per 1080 rows)")
       .option("max-points", "0", "point budget; above it every k-th point is drawn (the legend says so)")
       .option("frustums-every", "0", "a camera frustum every N poses (0: about 40 per trajectory)")
@@ -188,7 +220,11 @@ void add_options(Args& a, bool window) {
         .flag("play", "start the follow-camera playback")
         .option("screenshot-at-exit", "", "write the last frame to this PNG");
   else
-    a.option("out", "", "output PNG").flag("bench", "print a timing breakdown and the peak RSS");
+    a.option("out", "", "output PNG").flag("bench", "print a timing breakdown and the peak RSS")
+        .option("video", "", "fly-through video (.mp4, .mov, .mkv or .avi) instead of a PNG: chase or orbit view")
+        .option("fps", "30", "video frames per second")
+        .option("size", "1280x720", "video frame size WxH (even numbers)")
+        .option("stride", "1", "video: one frame every N poses");
 }
 
 }  // namespace
@@ -199,8 +235,9 @@ int render_or_view(int argc, char** argv, bool window) {
                   "Opens a window (needs an X server) on a point cloud and trajectories. Keys: 1-4 colour,\n"
                   "V view, T trajectories, F frustums, G grid, B scale bar, L legend, +/- point size,\n"
                   "SPACE playback, LEFT/RIGHT frame, P screenshot, R reset, ESC quit; drag orbits/pans, wheel zooms."
-                : "usage: ffvo render --out FILE.png [--cloud FILE] [--traj FILE] [--gt FILE] [options]\n"
-                  "Renders a point cloud and trajectories offscreen (OSMesa, no display needed) to a PNG.");
+                : "usage: ffvo render --out FILE.png|--video FILE.mp4 [--cloud FILE] [--traj FILE] [--gt FILE] [options]\n"
+                  "Renders a point cloud and trajectories offscreen (OSMesa, no display needed) to a PNG,\n"
+                  "or with --video OUT.mp4 to a chase (or --view orbit) fly-through along the trajectory.");
   add_options(a, window);
   int code = 0;
   if (!a.parse(argc, argv, &code)) return code;
@@ -208,7 +245,9 @@ int render_or_view(int argc, char** argv, bool window) {
   const auto t_start = Clock::now();
   const double cpu_start = cpu_seconds();
   const std::string out = window ? "" : a.str("out");
-  if (!window && out.empty()) throw Error("render: --out FILE.png is required");
+  const std::string video = window ? "" : a.str("video");
+  if (!window && out.empty() && video.empty()) throw Error("render: --out FILE.png is required (or --video FILE.mp4)");
+  if (!out.empty() && !video.empty()) throw Error("render: give --out or --video, not both");
 
   const double scale = a.f("scale-traj");
   if (!(scale > 0)) throw Error("--scale-traj must be positive");
@@ -284,8 +323,18 @@ int render_or_view(int argc, char** argv, bool window) {
 
   viewer::RenderOptions opt;
   opt.colour = viewer::parse_colour_mode(a.str("color"));
-  opt.point_size = float(a.f("point-size"));
-  if (!(opt.point_size >= 1 && opt.point_size <= 64)) throw Error("--point-size must be in 1..64");
+  const bool auto_point_size = a.str("point-size") == "auto";
+  opt.point_size = auto_point_size ? 1.0f : float(a.f("point-size"));
+  if (!(opt.point_size >= 1 && opt.point_size <= 64)) throw Error("--point-size must be in 1..64 or auto");
+  opt.metric = input_is_metric(a);
+  if (a.has("edl") && a.has("no-edl")) throw Error("--edl and --no-edl contradict each other");
+  const bool uncoloured = opt.colour == viewer::ColourMode::kMono ||
+                          (opt.colour == viewer::ColourMode::kRgb && !scene.points.rgb);
+  opt.edl = a.has("edl") || (uncoloured && !a.has("no-edl"));
+  opt.edl_strength = float(a.f("edl-strength"));
+  opt.edl_radius = float(a.f("edl-radius"));
+  if (!(opt.edl_strength >= 0 && opt.edl_strength <= 100)) throw Error("--edl-strength must be in 0..100");
+  if (!(opt.edl_radius >= 1 && opt.edl_radius <= 8)) throw Error("--edl-radius must be in 1..8 pixels");
   const int width = a.i("width"), height = a.i("height");
   opt.line_width = a.str("line-width").empty() ? float(std::max(2.0, 3.0 * height / 1080.0))
                                                : float(a.f("line-width"));
@@ -312,6 +361,12 @@ int render_or_view(int argc, char** argv, bool window) {
     w.view = view == "top" ? viewer::ViewMode::kTopDown : view == "chase" ? viewer::ViewMode::kChase
              : view == "orbit" ? viewer::ViewMode::kOrbit
                                : throw Error("--view must be top, chase or orbit, not '" + view + "'");
+    if (auto_point_size) {  // sized for the fitted orbit, the view with the most on screen
+      const size_t drawn = opt.point_budget && scene.points.count > opt.point_budget ? opt.point_budget
+                                                                                     : scene.points.count;
+      opt.point_size = viewer::auto_point_size(
+          scene, viewer::orbit_camera(scene, viewer::orbit_fit(scene), width, height), drawn);
+    }
     viewer::WindowViewer v(scene, opt, w);
     for (int k = 0; k < frame; ++k) v.key(262 /* GLFW_KEY_RIGHT */);
     if (a.has("play")) v.key(32 /* GLFW_KEY_SPACE */);
@@ -325,6 +380,20 @@ int render_or_view(int argc, char** argv, bool window) {
     return kExitOk;
   }
 
+  if (!video.empty()) {
+    VideoSettings vs;
+    vs.path = video;
+    vs.view = a.has("view") ? view : "chase";
+    vs.fps = a.f("fps");
+    char extra = 0;
+    if (std::sscanf(a.str("size").c_str(), "%dx%d%c", &vs.width, &vs.height, &extra) != 2)
+      throw Error("--size must be WxH, e.g. 1280x720 (got '" + a.str("size") + "')");
+    vs.stride = a.i("stride");
+    vs.yaw_deg = a.f("yaw");
+    vs.pitch_deg = a.f("pitch");
+    vs.auto_point_size = auto_point_size;
+    return render_video(scene, opt, vs) ? kExitOk : kExitInterrupted;
+  }
   viewer::Camera cam;
   if (view == "top") {
     viewer::TopDownSpec t;
@@ -341,7 +410,7 @@ int render_or_view(int argc, char** argv, bool window) {
         throw Error("--orbit-frame: frame " + std::to_string(frame) + " is not in the trajectory");
       const double* p = scene.trajectories[0].positions + size_t(frame) * 3;
       o.target = {p[0], p[1], p[2]};
-      o.distance = 40;
+      o.distance = 4 * viewer::scene_unit(scene);
     }
     o.yaw_deg = a.f("yaw");
     o.pitch_deg = a.f("pitch");
@@ -349,6 +418,11 @@ int render_or_view(int argc, char** argv, bool window) {
     cam = viewer::orbit_camera(scene, o, width, height);
   } else {
     throw Error("--view must be top, chase or orbit, not '" + view + "'");
+  }
+  if (auto_point_size) {
+    const size_t budget_drawn = opt.point_budget && scene.points.count > opt.point_budget ? opt.point_budget
+                                                                                          : scene.points.count;
+    opt.point_size = viewer::auto_point_size(scene, cam, budget_drawn);
   }
   viewer::RenderStats stats;
   viewer::OffscreenTiming timing;
@@ -360,8 +434,11 @@ int render_or_view(int argc, char** argv, bool window) {
   viewer::write_png(out, img);
   const double png_s = since(t_png);
   const double render_cpu = cpu_seconds() - cpu_render0;  // render + PNG
-  std::printf("wrote %s (%dx%d, %zu of %zu points drawn%s)\n", out.c_str(), width, height, stats.points_drawn,
-              stats.points_total, stats.points_drawn < stats.points_total ? ", level of detail" : "");
+  std::printf("wrote %s (%dx%d, %zu of %zu points drawn%s, point size %g, lengths in %s)\n", out.c_str(), width,
+              height, stats.points_drawn, stats.points_total,
+              stats.points_drawn < stats.points_total ? ", level of detail" : "", opt.point_size,
+              opt.metric ? "metres" : "units");
+  if (opt.edl) std::printf("eye-dome lighting: strength %g, radius %g px\n", opt.edl_strength, opt.edl_radius);
   if (a.has("bench"))
     std::printf("bench: wall: load/synthesize %.2f s, render %.2f s (upload %.2f, draw %.2f, readback %.2f), "
                 "png %.2f s, total %.2f s; cpu: load/synthesize %.2f s, render+png %.2f s; peak RSS %.0f MiB\n",

@@ -311,7 +311,8 @@ int cmd_run(int argc, char** argv) {
     map::write_cloud(out + "/map.ply", fr.cloud);
     timings["fusion_s"] = since(t);
     t = Clock::now();
-    render_top_down(out + "/map_topdown.png", fr.cloud, be.poses, gt ? &*gt : nullptr, to_gt, rw, rh);
+    render_top_down(out + "/map_topdown.png", fr.cloud, be.poses, gt ? &*gt : nullptr, to_gt, rw, rh,
+                    frames.metric || gt);  // aligned to ground truth: metres too
     timings["render_s"] = since(t);
     summary["map_points"] = (unsigned long long)fr.cloud.size();
     summary["voxel"] = fr.voxel;

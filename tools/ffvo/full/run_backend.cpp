@@ -124,7 +124,8 @@ Json trajectory_metrics(const postopt::Trajectory& est, const postopt::Trajector
 }
 
 void render_top_down(const std::string& path, const map::Cloud& cloud, const postopt::Trajectory& est,
-                     const postopt::Trajectory* gt, const postopt::Sim3& to_gt, int width, int height) {
+                     const postopt::Trajectory* gt, const postopt::Sim3& to_gt, int width, int height,
+                     bool metric) {
   std::vector<float> xyz(cloud.size() * 3);
   for (size_t i = 0; i < cloud.size(); ++i) {
     Eigen::Vector3d p = to_gt * cloud.positions[i].cast<double>();
@@ -180,6 +181,7 @@ void render_top_down(const std::string& path, const map::Cloud& cloud, const pos
   viewer::Camera cam = viewer::top_down_camera(scene, spec, width, height);
   viewer::RenderOptions ro;
   ro.point_size = 2.0f;
+  ro.metric = metric;
   viewer::Image img = viewer::render_offscreen(scene, cam, ro);
   viewer::write_png(path, img);
 }

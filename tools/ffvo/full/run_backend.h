@@ -48,6 +48,7 @@ Json trajectory_metrics(const postopt::Trajectory& est, const postopt::Trajector
 // Top-down orthographic render of the cloud with the estimate (and ground truth when given),
 // offscreen. The estimate and cloud are first moved by `to_gt` (identity without ground truth).
 void render_top_down(const std::string& path, const map::Cloud& cloud, const postopt::Trajectory& est,
-                     const postopt::Trajectory* gt, const postopt::Sim3& to_gt, int width, int height);
+                     const postopt::Trajectory* gt, const postopt::Sim3& to_gt, int width, int height,
+                     bool metric = false);  // metric: the scale bar says metres
 
 }  // namespace ffvo::cli

@@ -16,6 +16,8 @@ struct Camera {
   bool orthographic = false;
   double metres_per_pixel = 0;   // orthographic views only
   Vec3 centre{0, 0, 0};          // orthographic: the world point at the image centre
+  double span = 0;               // world length the image height covers at the view's focus
+  double near = 0, far = 0;      // clip distances (eye-dome lighting linearizes depth with them)
   Mat4 view_proj() const { return proj * view; }
 };
 
@@ -35,7 +37,10 @@ Camera top_down_camera(const Scene& s, const TopDownSpec& spec, int width, int h
 struct ChaseSpec {
   size_t trajectory = 0;    // which trajectory to follow
   size_t frame = 0;
-  double back = 14, above = 6, ahead = 12;  // metres (world units)
+  // Multiples of `unit` (0: scene_unit, ten median pose steps: about 10 m on a 10 Hz drive),
+  // so the chase view sits as far behind a 0.005-unit monocular run as behind a metric one.
+  double back = 1.4, above = 0.6, ahead = 1.2;
+  double unit = 0;
   double fov_y_deg = 55;
 };
 // Throws ffvo::Error when the trajectory or frame does not exist.
@@ -47,7 +52,8 @@ struct OrbitSpec {
   double fov_y_deg = 50;
 };
 Camera orbit_camera(const Scene& s, const OrbitSpec& spec, int width, int height);
-// An orbit framing all of the content (target at its centre, distance from its extent).
+// An orbit framing the content (target at the centre of its percentile bounds, distance from
+// their size: stray points far off do not shrink the map to a dot).
 OrbitSpec orbit_fit(const Scene& s);
 
 Mat4 look_at(Vec3 eye, Vec3 target, Vec3 up);

@@ -7,8 +7,8 @@
 
 namespace ffvo::viewer {
 
-enum class ColourMode { kRgb, kHeight, kConfidence, kFrame };
-// "rgb" | "height" | "confidence" | "frame"; throws ffvo::Error naming the bad value.
+enum class ColourMode { kRgb, kHeight, kConfidence, kFrame, kMono };
+// "rgb" | "height" | "confidence" | "frame" | "mono" (one grey); throws ffvo::Error naming the bad value.
 ColourMode parse_colour_mode(const std::string& name);
 const char* colour_mode_name(ColourMode m);
 
@@ -25,6 +25,14 @@ struct RenderOptions {
   bool show_grid = true;
   bool show_scale_bar = true;        // orthographic views
   bool show_legend = true;           // colour mode, trajectory labels, level of detail
+  // Eye-dome lighting (Potree, CloudCompare): a screen-space pass over the points' depth that
+  // darkens each pixel by how much its neighbours stand in front of it, so kerbs and facades
+  // show without colour. shade = exp(-edl_strength * 300 * mean over 8 neighbours at
+  // edl_radius pixels of max(0, log2 depth - log2 neighbour depth)).
+  bool edl = false;
+  float edl_strength = 1.0f;
+  float edl_radius = 1.5f;           // pixels
+  bool metric = false;               // world units are metres: the scale bar and legend say "m"
   std::array<uint8_t, 3> background{{18, 18, 24}};
 };
 

@@ -32,6 +32,8 @@ class Renderer {
   void set_scene(const Scene& s, const RenderOptions& opt);
   // Recolours (and re-thins) the uploaded points when the mode or budget changed.
   void update_points(const RenderOptions& opt);
+  // Replaces the trajectories drawn (the points stay uploaded); the arrays must stay alive.
+  void set_trajectories(const std::vector<TrajectoryView>& t);
   // Draws into the bound framebuffer, which is camera.width x camera.height.
   void draw(const Camera& camera, const RenderOptions& opt);
   const RenderStats& stats() const { return stats_; }

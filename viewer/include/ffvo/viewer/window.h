@@ -3,7 +3,7 @@
 // Renderer as the offscreen backend.
 //
 //   mouse: left drag orbit, right or middle drag pan, wheel zoom
-//   1 2 3 4  colour by RGB / height / confidence / frame
+//   1 2 3 4 5  colour by RGB / height / confidence / frame / one grey    E  eye-dome lighting
 //   V        cycle view: top-down, chase, orbit      T  trajectories    F  frustums
 //   G        ground grid    B  scale bar    L  legend    + -  point size
 //   SPACE    play / pause the follow camera    LEFT RIGHT  step one frame
