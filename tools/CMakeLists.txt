@@ -26,11 +26,12 @@ if(NOT FFVO_RUNTIME_ONLY)
   file(GLOB FFVO_CLI_FULL CONFIGURE_DEPENDS ffvo/full/*.cpp)
   list(APPEND FFVO_CLI_CMDS ${FFVO_CLI_FULL})
   # tools/ffvo/export/: COLMAP model writer (std + Eigen only), intrinsics and metric scale from
-  # the point maps, and the bridge from a run folder to them (docs/exports.md).
+  # the point maps, depth maps, and the bridge from a run folder to them (docs/exports.md).
   file(GLOB FFVO_EXPORT_SRC CONFIGURE_DEPENDS ffvo/export/*.cpp)
   add_library(ffvo_export STATIC ${FFVO_EXPORT_SRC})
   target_include_directories(ffvo_export PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/ffvo/export)
-  target_link_libraries(ffvo_export PUBLIC ffvo_postopt ffvo_runtime Eigen3::Eigen PRIVATE ffvo_map)
+  # ffvo_synth only for its 16-bit PNG encoder (depth maps), until one PNG module serves all (issue 17).
+  target_link_libraries(ffvo_export PUBLIC ffvo_postopt ffvo_runtime Eigen3::Eigen PRIVATE ffvo_map ffvo_synth)
 endif()
 # Commands are compiled into the executable itself (not a static library) so that their
 # self-registering objects are never dropped by the linker.

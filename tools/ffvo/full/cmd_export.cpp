@@ -8,20 +8,25 @@
 #include "command.h"
 #include "ffvo/runtime/error.h"
 #include "progress.h"
+#include "depth_export.h"
 #include "run_export.h"
 
 namespace ffvo::cli {
 namespace {
 
 const char* kUsage =
-    "usage: ffvo export colmap RUN_DIR [--out DIR] [options]\n\n"
+    "usage: ffvo export colmap RUN_DIR [--out DIR] [options]\n"
+    "       ffvo export depth RUN_DIR [--out DIR]\n\n"
     "Writes DIR/sparse/0/{cameras,images,points3D}.bin (DIR defaults to RUN_DIR): one PINHOLE\n"
     "camera for the drive (or one per chunk), every frame as an image named as its input file,\n"
     "and a grid of the network's confident points with their colours, each observed at the pixel\n"
-    "it was predicted at. Image names are relative to the input image folder (printed).\n\n"
+    "it was predicted at. Image names are relative to the input image folder (printed).\n"
+    "depth: DIR/depth/ with every frame's depth at the point-map resolution (16-bit PNG in mm for\n"
+    "a metric run, else float32 PFM), its confidence (PFM) and depth.json (intrinsics, frames).\n\n"
     "examples:\n"
     "  ffvo export colmap out/seq --colmap-text\n"
-    "  ffvo export colmap out/seq --out out/seq_colmap --intrinsics seq/calib.txt";
+    "  ffvo export colmap out/seq --out out/seq_colmap --intrinsics seq/calib.txt\n"
+    "  ffvo export depth out/seq";
 
 int cmd_export(int argc, char** argv) {
   Args a(kUsage);
@@ -34,12 +39,18 @@ int cmd_export(int argc, char** argv) {
       .flag("quiet", "no info messages");
   int code = 0;
   if (!a.parse(argc, argv, &code)) return code;
-  if (a.positional().size() != 2 || a.positional()[0] != "colmap") {
-    std::fprintf(stderr, "error: need `colmap RUN_DIR`\n\n%s", a.help_text().c_str());
+  if (a.positional().size() != 2 || (a.positional()[0] != "colmap" && a.positional()[0] != "depth")) {
+    std::fprintf(stderr, "error: need `colmap RUN_DIR` or `depth RUN_DIR`\n\n%s", a.help_text().c_str());
     return kExitUsage;
   }
   set_log_level(a.has("quiet") ? LogLevel::Quiet : LogLevel::Info);
   const std::string run = a.positional()[1], out = a.str("out").empty() ? run : a.str("out");
+  if (a.positional()[0] == "depth") {
+    exporter::DepthExportSummary d = exporter::write_depth_export(run, out);
+    log_info("depth maps: %s (%zu frames, %s, %.1f %% of pixels with a depth)", d.dir.c_str(), d.frames,
+             d.metric ? "16-bit PNG, mm" : "float32 PFM, run units", 100.0 * d.valid_fraction);
+    return kExitOk;
+  }
   if (a.str("camera-per") != "drive" && a.str("camera-per") != "chunk")
     throw Error("--camera-per: '" + a.str("camera-per") + "' is not drive or chunk");
   exporter::ColmapExportOptions o;
@@ -61,4 +72,4 @@ int cmd_export(int argc, char** argv) {
 }  // namespace
 }  // namespace ffvo::cli
 
-FFVO_COMMAND(export, "a finished run as a COLMAP sparse model (export colmap RUN_DIR)", ffvo::cli::cmd_export);
+FFVO_COMMAND(export, "a finished run as a COLMAP sparse model or depth maps (export colmap|depth RUN_DIR)", ffvo::cli::cmd_export);

@@ -23,6 +23,7 @@
 #include "frame_source.h"
 #include "progress.h"
 #include "run_backend.h"
+#include "depth_export.h"
 #include "run_export.h"
 #include "run_infer.h"
 #include "run_settings.h"
@@ -35,7 +36,7 @@ const char* kUsage =
     "INPUT is an image folder (natural sort), a KITTI sequence folder (image_2/ or image_0/), a TUM\n"
     "folder (rgb.txt) or a video file (mp4, avi, mkv, mov, webm). DIR receives poses_kitti.txt,\n"
     "poses_tum.txt, map.ply, map_topdown.png, chunks/, postopt.json, metrics.json (with --gt),\n"
-    "intrinsics.json, run_frames.json, manifest.json, and sparse/0 with --colmap.\n\n"
+    "intrinsics.json, run_frames.json, manifest.json, sparse/0 with --colmap, depth/ with --depth.\n\n"
     "examples:\n"
     "  ffvo run drive.mp4 --model models/ffvo_small_int8.ffvo --out out/drive --stride 3\n"
     "  ffvo run seq/ --model m.ffvo --out out/seq --gt seq/poses.txt\n"
@@ -133,6 +134,7 @@ int cmd_run(int argc, char** argv) {
       .option("intrinsics", "", "known camera: fx,fy,cx,cy (OpenCV pixels, input resolution) or a KITTI calib.txt")
       .option("camera-height", "", "metres above the road: scale trajectory and map to metres (docs/exports.md)")
       .flag("colmap", "also write the COLMAP sparse model sparse/0 (ffvo export colmap)")
+      .flag("depth", "also write per-frame depth and confidence maps to depth/ (ffvo export depth)")
       .flag("colmap-text", "with --colmap: the .txt files too")
       .flag("no-edge-filter", "keep pixels on depth / normal edges (pi3's edge filter is on by default)")
       .flag("no-loops", "skip loop detection and closure")
@@ -359,6 +361,10 @@ int cmd_run(int argc, char** argv) {
     exporter::ColmapModel m = exporter::build_colmap_model(out, eo);
     std::string dir = exporter::write_colmap_export(m, out, out, eo.text);
     log_info("COLMAP model: %s (%zu images, %zu points)", dir.c_str(), m.images.size(), m.points.size());
+  }
+  if (a.has("depth")) {
+    exporter::DepthExportSummary d = exporter::write_depth_export(out, out);
+    log_info("depth maps: %s (%zu frames, %s)", d.dir.c_str(), d.frames, d.metric ? "16-bit PNG, mm" : "float32 PFM");
   }
   if (a.has("json")) std::printf("%s\n", manifest.dump(2).c_str());
   log_info("done in %.1f s: %s/poses_kitti.txt", since(t_start), out.c_str());
