@@ -1,14 +1,18 @@
 # libFuzzer targets for the untrusted-input readers: the .ffvo blob, safetensors, JSON, the
-# KITTI/TUM/EuRoC trajectory files, and the CLI's image input path (PNG/JPEG decode, size rule,
-# resize; KITTI times.txt / TUM rgb.txt frame folders). How to run them: docs/hardening.md.
+# KITTI/TUM/EuRoC trajectory files, the CLI's image input path (PNG/JPEG decode, size rule,
+# resize; KITTI times.txt / TUM rgb.txt frame folders), the .ffc chunk files, the JSON schema
+# readers (chunks/manifest.json, the model config), PLY/PCD clouds (ffvo render --cloud, through
+# Open3D) and video files (the frame source through OpenCV/FFmpeg). How to run them, the seed
+# corpora and the runs: docs/hardening.md. CI builds them all and replays every committed corpus
+# fuzz/corpus_<name> (tools/ci/fuzz_replay.sh, from .ci/run).
 # Not part of the default build. To use: configure with clang,
 #   CC=clang CXX=clang++ cmake -S . -B build-fuzz -DFFVO_RUNTIME_ONLY=ON -DFFVO_BUILD_FUZZ=ON
-# (after the top-level CMakeLists.txt has: if(FFVO_BUILD_FUZZ) add_subdirectory(fuzz) endif())
-#   cmake --build build-fuzz --target fuzz_blob fuzz_safetensors fuzz_json fuzz_trajectory \
-#     fuzz_image fuzz_frame_source
-#   build-fuzz/fuzz/fuzz_blob -max_total_time=60 fuzz/corpus_blob
+# (the top-level CMakeLists.txt has: if(FFVO_BUILD_FUZZ) add_subdirectory(fuzz) endif())
+#   cmake --build build-fuzz --target fuzz_all          # or one target, e.g. fuzz_chunk_file
+#   build-fuzz/fuzz/fuzz_blob -max_total_time=60 -max_len=65536 fuzz/corpus_blob
 # The reader sources are compiled into each target with coverage instrumentation and
-# ASan + UBSan, rather than linked from the (uninstrumented) libraries.
+# ASan + UBSan, rather than linked from the (uninstrumented) libraries. Open3D, OpenCV, FFmpeg,
+# libpng and libjpeg are the system's, uninstrumented.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "fuzz/ needs clang (libFuzzer): CC=clang CXX=clang++")
 endif()
@@ -32,7 +36,7 @@ function(ffvo_fuzz_target name)
   target_link_libraries(${name} PRIVATE Threads::Threads)
 endfunction()
 
-ffvo_fuzz_target(fuzz_blob fuzz_blob.cpp ${FFVO_FUZZ_RUNTIME})
+ffvo_fuzz_target(fuzz_blob fuzz_blob.cpp ${FFVO_FUZZ_RUNTIME} ${R}/atomic_file.cpp ${Q}/blob_writer.cpp)
 ffvo_fuzz_target(fuzz_safetensors fuzz_safetensors.cpp ${FFVO_FUZZ_RUNTIME}
                  ${Q}/safetensors.cpp ${Q}/formats.cpp)
 ffvo_fuzz_target(fuzz_json fuzz_json.cpp ${FFVO_FUZZ_RUNTIME})
@@ -50,7 +54,8 @@ foreach(t fuzz_image fuzz_frame_source)
   target_link_libraries(${t} PRIVATE PNG::PNG JPEG::JPEG)
 endforeach()
 
-# The trajectory readers need Eigen's headers, which a runtime-only configure does not look for.
+# The trajectory readers, the chunk files and the cloud reader need Eigen's headers, the cloud
+# reader Open3D and the video source OpenCV: a runtime-only configure looks for none of them.
 if(NOT TARGET Eigen3::Eigen)
   find_package(Eigen3 REQUIRED NO_MODULE)
 endif()
@@ -58,3 +63,37 @@ ffvo_fuzz_target(fuzz_trajectory fuzz_trajectory.cpp ${FFVO_FUZZ_RUNTIME} ${R}/a
                  ${CMAKE_SOURCE_DIR}/postopt/src/trajectory_io.cpp)
 target_include_directories(fuzz_trajectory PRIVATE ${CMAKE_SOURCE_DIR}/postopt/include)
 target_link_libraries(fuzz_trajectory PRIVATE Eigen3::Eigen)
+
+# The chunk folder: .ffc files, and the JSON schema readers (chunks/manifest.json, model config).
+set(P ${CMAKE_SOURCE_DIR}/postopt/src)
+ffvo_fuzz_target(fuzz_chunk_file fuzz_chunk_file.cpp ${FFVO_FUZZ_RUNTIME} ${R}/atomic_file.cpp
+                 ${P}/chunk_file.cpp ${P}/chunk_store.cpp)
+ffvo_fuzz_target(fuzz_manifest fuzz_manifest.cpp ${FFVO_FUZZ_RUNTIME} ${R}/atomic_file.cpp
+                 ${P}/chunk_file.cpp ${P}/chunk_store.cpp ${M}/config.cpp)
+foreach(t fuzz_chunk_file fuzz_manifest)
+  target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR}/postopt/include ${CMAKE_SOURCE_DIR}/model/include)
+  target_link_libraries(${t} PRIVATE Eigen3::Eigen)
+endforeach()
+
+# PLY / PCD through Open3D (`ffvo render --cloud`): our cloud_io.cpp instrumented, Open3D not.
+if(NOT TARGET Open3D::Open3D)
+  find_package(Open3D REQUIRED)
+endif()
+set(MP ${CMAKE_SOURCE_DIR}/map/src)
+ffvo_fuzz_target(fuzz_cloud fuzz_cloud.cpp ${FFVO_FUZZ_RUNTIME} ${R}/atomic_file.cpp
+                 ${MP}/cloud_io.cpp ${MP}/cloud.cpp)
+target_include_directories(fuzz_cloud PRIVATE ${CMAKE_SOURCE_DIR}/map/include)
+target_link_libraries(fuzz_cloud PRIVATE Eigen3::Eigen Open3D::Open3D)
+
+# Video files through the frame source and OpenCV's FFmpeg backend (`ffvo run drive.mp4`).
+if(NOT OpenCV_FOUND)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc videoio)
+endif()
+ffvo_fuzz_target(fuzz_video fuzz_video.cpp ${FFVO_FUZZ_RUNTIME} ${R}/atomic_file.cpp
+                 ${M}/image_io.cpp ${T}/frame_source.cpp ${T}/video/video_source_opencv.cpp)
+target_include_directories(fuzz_video PRIVATE ${CMAKE_SOURCE_DIR}/model/include ${T} ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(fuzz_video PRIVATE PNG::PNG JPEG::JPEG ${OpenCV_LIBS})
+
+# Every target, for the CI replay (tools/ci/fuzz_replay.sh builds this one).
+add_custom_target(fuzz_all DEPENDS fuzz_blob fuzz_safetensors fuzz_json fuzz_trajectory fuzz_image
+                  fuzz_frame_source fuzz_chunk_file fuzz_manifest fuzz_cloud fuzz_video)

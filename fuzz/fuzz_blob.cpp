@@ -1,12 +1,20 @@
 // libFuzzer target: ffvo::Blob must turn any input into either a valid blob or an ffvo::Error.
 // Each input is tried as given and with its two checksums recomputed, so that mutations reach
 // the directory and companion checks instead of stopping at the CRCs.
+// FFVO_FUZZ_BLOB_SUBSET="IN.ffvo OUT.ffvo" writes a small seed instead: IN's metadata and its
+// first few small tensors (a quantized one with its scale among them), through quant::BlobWriter
+// - a valid blob of a few kB, where the real converted model is 725 kB (2 exec/s in ASan).
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "ffvo/runtime/blob.h"
 #include "ffvo/runtime/crc32c.h"
 #include "ffvo/runtime/error.h"
+#include "ffvo/quant/blob_writer.h"
 #include "fuzz_input_file.h"
 
 namespace {
@@ -57,7 +65,47 @@ void open_and_walk(const std::vector<uint8_t>& bytes) {
   }
 }
 
+void write_subset(const std::string& in, const std::string& out) {
+  ffvo::Blob b(in);
+  ffvo::quant::BlobWriter w;
+  for (const auto& kv : b.metadata()) w.set_meta(kv.first, kv.second);
+  auto spec = [](const ffvo::BlobTensor& t, const ffvo::Blob& blob) {
+    ffvo::quant::BlobTensorSpec s(t.name, t.dtype, std::vector<int64_t>(t.dims, t.dims + t.ndim), t.layout);
+    if (const auto* sc = blob.scale_of(t)) s.scale_tensor = sc->name;
+    if (const auto* z = blob.zero_point_of(t)) s.zero_point_tensor = z->name;
+    s.group_size = t.group_size;
+    return s;
+  };
+  size_t kept = 0;
+  bool quantized = false;
+  for (const auto& t : b.tensors()) {
+    const auto* sc = b.scale_of(t);
+    if (t.size > 2048 || b.zero_point_of(t) || w.has_tensor(t.name)) continue;
+    if (!sc && kept >= 3) continue;
+    if (sc && (quantized || sc->size > 2048)) continue;
+    w.add_copy(spec(t, b), t.data, t.size);
+    if (sc) {
+      if (!w.has_tensor(sc->name)) w.add_copy(spec(*sc, b), sc->data, sc->size);
+      quantized = true;
+    }
+    if (++kept >= 4 && quantized) break;
+  }
+  std::printf("fuzz_blob: %s: %zu of %zu tensors, %llu bytes\n", out.c_str(), w.n_tensors(), b.n_tensors(),
+              (unsigned long long)w.write(out));
+}
+
 }  // namespace
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  if (const char* spec = std::getenv("FFVO_FUZZ_BLOB_SUBSET")) {
+    std::istringstream ss(spec);
+    std::string in, out;
+    ss >> in >> out;
+    write_subset(in, out);
+    std::exit(0);
+  }
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::vector<uint8_t> b(data, data + size);

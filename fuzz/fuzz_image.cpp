@@ -26,9 +26,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     std::fprintf(stderr, "fuzz_image: decoded buffer does not match %dx%d\n", img.width, img.height);
     std::abort();
   }
-  // The CLI's rule: --width (any multiple of 14; taken from the input's last byte, 14..518, so
-  // that most executions resize to a small, cheap size) and the model's default requirements.
-  int width = 14 * (1 + data[size - 1] % 37);
+  // The CLI's rule: --width (any multiple of 14) and the model's default requirements. The width
+  // comes from the input's last byte, 14..70: the size rule and the resize take the same paths at
+  // 70 as at 518, and a LANCZOS resize to 518 under ASan held the first runs to ~2 exec/s.
+  int width = 14 * (1 + data[size - 1] % 5);
   ffvo::model::FrameRequirements req;
   ffvo::model::Size2 o{img.width, img.height}, s;
   try {
@@ -37,6 +38,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   } catch (const ffvo::Error&) {
     return 0;
   }
+  // A valid tall input (1 x 4000) asks for a network input of up to kMaxNetworkPixels; resizing
+  // to that takes ~50 ms under ASan and covers nothing a small one does not, so larger outputs
+  // stop after the size check (which is what guards the CLI against them).
+  if (size_t(s.width) * size_t(s.height) > (size_t(1) << 16)) return 0;
   ffvo::model::RgbImage r = (o == s) ? img : ffvo::model::resize_lanczos(img, s);
   std::vector<float> chw;
   ffvo::model::to_chw_float(r, &chw);

@@ -12,11 +12,17 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <limits>
+#include <new>
 #include <sstream>
+#include <vector>
 
 #include "ffvo/runtime/error.h"
 
@@ -115,7 +121,12 @@ int64_t expected_ply_size(const std::string& path) {
       record += size;
     } else if (word == "end_header") {
       if (!binary || n < 0) return -1;
-      return int64_t(in.tellg()) + n * record;
+      const int64_t header = int64_t(in.tellg());
+      if (header < 0) return -1;  // the stream failed (end_header without a newline)
+      // A declared count no file can hold (1e18 x 22 bytes overflowed int64 here; fuzz_cloud).
+      if (record > 0 && n > (std::numeric_limits<int64_t>::max() - header) / record)
+        return std::numeric_limits<int64_t>::max();
+      return header + n * record;
     }
   }
   return -1;
@@ -135,6 +146,134 @@ void check_written(const std::string& path, const std::string& tmp, const std::s
     throw file_error(path, "the point cloud was not written completely (" + std::to_string(st.st_size) +
                                " bytes" + (want >= 0 ? " of " + std::to_string(want) : std::string()) +
                                "): disk full or a file-size limit?");
+}
+
+// Open3D 0.16's PLY reader (rply) dereferences a null name for a "property" line without a type
+// and a name: `ffvo render --cloud` died with SIGSEGV (found by fuzz/fuzz_cloud). So every
+// property line must be "property TYPE NAME" or "property list TYPE TYPE NAME" with known types,
+// and the header's other lines than comments printable ASCII.
+void check_ply_header(const std::string& path) {
+  static const char* const kTypes[] = {"char", "uchar", "int8", "uint8", "short", "ushort", "int16",
+                                       "uint16", "int", "uint", "int32", "uint32", "float", "float32",
+                                       "double", "float64"};
+  auto known = [](const std::string& t) {
+    for (const char* k : kTypes)
+      if (t == k) return true;
+    return false;
+  };
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  for (int k = 1; k <= 1024 && std::getline(in, line); ++k) {
+    // rply reads header words with signed chars: a byte above 127 in a name gave a negative
+    // memmove size and SIGSEGV (fuzz_cloud, 5th run). A PLY header is ASCII.
+    const bool remark = line.rfind("comment", 0) == 0 || line.rfind("obj_info", 0) == 0;
+    for (unsigned char ch : line)
+      if (!remark && ((ch < 0x20 && ch != '\t' && ch != '\r') || ch > 0x7e))
+        throw file_error(path, "PLY header line " + std::to_string(k) + " is not printable ASCII");
+    std::istringstream ss(line);
+    std::vector<std::string> w;
+    for (std::string t; ss >> t;) w.push_back(t);
+    if (w.empty() || w[0] != "property") {
+      if (!w.empty() && w[0] == "end_header") return;
+      continue;
+    }
+    const bool ok = w.size() >= 2 && w[1] == "list"
+                        ? w.size() == 5 && known(w[2]) && known(w[3])
+                        : w.size() == 3 && known(w[1]);
+    if (!ok) throw file_error(path, "PLY header line " + std::to_string(k) + ": '" + line +
+                                        "' is not 'property TYPE NAME' with a known type");
+  }
+}
+
+// What a PCD header must say before Open3D sees the file. Open3D 0.16's PCD reader leaves the
+// point count uninitialised when WIDTH / HEIGHT / POINTS are missing, and trusts any declared
+// count: a 300-byte file became a cloud of millions of zero points under ASan's malloc fill
+// (found by fuzz/fuzz_cloud). So: the standard lines are required, agree with each other, and
+// the declared points fit in the file (ASCII: at least one byte per value; binary: the record
+// size; binary_compressed: LZF expands at most 88x, 264 bytes from 3).
+void check_pcd_header(const std::string& path, uint64_t file_bytes) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line, data;
+  std::vector<int64_t> sizes, counts;
+  size_t n_fields = 0, n_types = 0;
+  int64_t width = -1, height = -1, points = -1;
+  auto fail = [&](const std::string& m) { return file_error(path, "PCD header: " + m); };
+  auto ints = [&](std::istringstream& ss, const char* key) {
+    std::vector<int64_t> v;
+    std::string w;
+    while (ss >> w) {
+      char* end = nullptr;
+      long long x = std::strtoll(w.c_str(), &end, 10);
+      if (end == w.c_str() || *end || x < 0) throw fail(std::string(key) + " '" + w + "' is not a count");
+      v.push_back(x);
+    }
+    return v;
+  };
+  for (int k = 0; k < 64 && data.empty() && std::getline(in, line); ++k) {
+    std::istringstream ss(line);
+    std::string key;
+    if (!(ss >> key) || key[0] == '#') continue;
+    if (key == "FIELDS") {
+      for (std::string w; ss >> w;) ++n_fields;
+    } else if (key == "TYPE") {
+      for (std::string w; ss >> w;) ++n_types;
+    } else if (key == "SIZE") {
+      sizes = ints(ss, "SIZE");
+    } else if (key == "COUNT") {
+      counts = ints(ss, "COUNT");
+    } else if (key == "WIDTH" || key == "HEIGHT" || key == "POINTS") {
+      auto v = ints(ss, key.c_str());
+      if (v.size() != 1) throw fail(key + " needs one value");
+      (key == "WIDTH" ? width : key == "HEIGHT" ? height : points) = v[0];
+    } else if (key == "DATA") {
+      ss >> data;
+    }
+  }
+  if (data.empty()) throw fail("no DATA line");
+  if (n_fields == 0 || sizes.size() != n_fields || n_types != n_fields ||
+      (!counts.empty() && counts.size() != n_fields))
+    throw fail("FIELDS, SIZE, TYPE and COUNT must list the same number of fields");
+  if (width < 0 || height < 0 || points < 0) throw fail("WIDTH, HEIGHT and POINTS are required");
+  if (height != 0 && width > points / height) throw fail("WIDTH x HEIGHT differs from POINTS");
+  if (width * height != points) throw fail("WIDTH x HEIGHT differs from POINTS");
+  uint64_t values = 0, record = 0;
+  for (size_t i = 0; i < n_fields; ++i) {
+    const int64_t c = counts.empty() ? 1 : counts[i];
+    if (sizes[i] > 8 || c > (1 << 20)) throw fail("a field's SIZE or COUNT is out of range");
+    values += uint64_t(c);
+    record += uint64_t(c) * uint64_t(sizes[i]);
+  }
+  const std::streamoff at = in.tellg();
+  const uint64_t rest = at < 0 ? 0 : file_bytes - std::min<uint64_t>(file_bytes, uint64_t(at));
+  const uint64_t room = data == "ascii" ? rest / std::max<uint64_t>(values, 1)
+                      : data == "binary_compressed" ? 88 * rest / std::max<uint64_t>(record, 1)
+                                                    : rest / std::max<uint64_t>(record, 1);
+  if (uint64_t(points) > room)
+    throw fail("declares " + std::to_string(points) + " points, more than its " + std::to_string(rest) +
+               " bytes of " + data + " data can hold");
+}
+
+// Open3D reports some malformed files (an unknown PCD field type, a bad count) by throwing
+// std::runtime_error with a coloured "[Open3D Error] (function) file.cpp:123: problem" text; that
+// reached the CLI as "internal error" without the file's name (found by fuzz/fuzz_cloud). The
+// problem is kept, the colour codes and source location are not.
+std::string open3d_problem(const char* what) {
+  std::string s;
+  for (const char* p = what; *p; ++p) {
+    if (*p == '\x1b') {  // ESC [ ... m
+      while (*p && *p != 'm') ++p;
+      if (!*p) break;
+      continue;
+    }
+    s += *p;
+  }
+  const size_t at = s.find(".cpp:");
+  if (at != std::string::npos) {
+    const size_t colon = s.find(": ", at);
+    if (colon != std::string::npos) s = s.substr(colon + 2);
+  }
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
+  return s;
 }
 
 }  // namespace
@@ -179,9 +318,30 @@ Cloud read_cloud(const std::string& path) {
   const std::string ext = checked_extension(path);
   if (access(path.c_str(), R_OK) != 0) throw file_error(path, std::strerror(errno));
   if (ext == "ply" && ply_vertex_count(path) == 0) throw file_error(path, "the cloud has no points");
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) throw file_error(path, std::strerror(errno));
+  if (ext == "pcd") check_pcd_header(path, uint64_t(st.st_size));
+  if (ext == "ply") check_ply_header(path);
+  // A binary PLY must hold the vertices its header declares (Open3D allocates them first); an
+  // ASCII one needs at least a byte per vertex.
+  const int64_t want = ext == "ply" ? expected_ply_size(path) : -1;
+  if (want >= 0 && int64_t(st.st_size) < want)
+    throw file_error(path, "truncated: the PLY header declares " + std::to_string(ply_vertex_count(path)) +
+                               " points (" + std::to_string(want) + " bytes), the file has " +
+                               std::to_string(st.st_size));
+  if (ext == "ply" && ply_vertex_count(path) > int64_t(st.st_size))
+    throw file_error(path, "the PLY header declares " + std::to_string(ply_vertex_count(path)) +
+                               " points, more than its " + std::to_string(st.st_size) + " bytes can hold");
   open3d::t::geometry::PointCloud pc;
-  if (!open3d::t::io::ReadPointCloud(path, pc, {}) || !pc.HasPointPositions())
-    throw file_error(path, "Open3D could not read a point cloud from it");
+  bool read = false;
+  try {
+    read = open3d::t::io::ReadPointCloud(path, pc, {});
+  } catch (const std::bad_alloc&) {
+    throw file_error(path, "the point cloud it declares does not fit in memory");
+  } catch (const std::exception& e) {
+    throw file_error(path, "Open3D could not read a point cloud from it: " + open3d_problem(e.what()));
+  }
+  if (!read || !pc.HasPointPositions()) throw file_error(path, "Open3D could not read a point cloud from it");
   const core::Tensor pos = pc.GetPointPositions().To(core::Float32).Contiguous();
   const int64_t n = pos.GetLength();
   if (n == 0) throw file_error(path, "the cloud has no points");

@@ -1,7 +1,9 @@
 // Model config <-> flat JSON (docs/reference.md 1).
 #include "ffvo/model/config.h"
 
+#include <cmath>
 #include <functional>
+#include <limits>
 #include <map>
 
 #include "ffvo/runtime/error.h"
@@ -15,14 +17,30 @@ struct KeyBinding {
   bool pose = false;
 };
 
+// The struct holds int and float: a JSON value outside their range used to be narrowed
+// silently (4294967424 read as 128, 1e300 as an infinite epsilon) - a different network than the
+// file says, with no error (found by fuzz/fuzz_manifest).
+int int_value(const Json& v) {
+  const int64_t x = v.as_int();
+  if (x < std::numeric_limits<int>::min() || x > std::numeric_limits<int>::max())
+    throw Error(std::to_string(x) + " is out of range");
+  return int(x);
+}
+float float_value(const Json& v) {
+  const double x = v.as_number();
+  if (!std::isfinite(x) || std::fabs(x) > double(std::numeric_limits<float>::max()))
+    throw Error(v.dump() + " is out of the float range");
+  return float(x);
+}
+
 template <class T>
 KeyBinding int_key(T ModelConfig::*part, int T::*field, bool pose) {
-  return {[=](ModelConfig& c, const Json& v) { (c.*part).*field = int(v.as_int()); },
+  return {[=](ModelConfig& c, const Json& v) { (c.*part).*field = int_value(v); },
           [=](const ModelConfig& c) { return Json((c.*part).*field); }, pose};
 }
 template <class T>
 KeyBinding float_key(T ModelConfig::*part, float T::*field, bool pose) {
-  return {[=](ModelConfig& c, const Json& v) { (c.*part).*field = float(v.as_number()); },
+  return {[=](ModelConfig& c, const Json& v) { (c.*part).*field = float_value(v); },
           [=](const ModelConfig& c) { return Json(double((c.*part).*field)); }, pose};
 }
 

@@ -2,6 +2,7 @@
 // sections, each 64-byte aligned and checksummed. Layout in docs/long_horizon.md.
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "ffvo/postopt/chunk_store.h"
 #include "ffvo/runtime/atomic_file.h"
@@ -40,6 +41,14 @@ uint32_t read_u32(const uint8_t* p) {
 }
 
 void put_u32(std::string* s, uint32_t v) { s->append(reinterpret_cast<const char*>(&v), 4); }
+
+// A header size that must fit the int the struct holds (4294967298 used to be read as 2).
+int header_int(const Json& hdr, const char* key) {
+  const int64_t v = hdr.get_int(key);
+  if (v < 0 || v > std::numeric_limits<int>::max())
+    throw Error(std::string("key '") + key + "': " + std::to_string(v) + " is out of range");
+  return int(v);
+}
 
 size_t dtype_size(const std::string& d) {
   if (d == "f64" || d == "i64") return 8;
@@ -198,9 +207,9 @@ ChunkData read_chunk_file(const std::string& path, unsigned parts) {
     if (kind != "chunk" && kind != "loop") throw Error("unknown chunk kind '" + kind + "'");
     c.kind = kind == "loop" ? ChunkKind::kLoop : ChunkKind::kSequential;
     c.id = hdr.get_int("id");
-    c.height = int(hdr.get_int("height"));
-    c.width = int(hdr.get_int("width"));
-    c.feature_dim = int(hdr.get_int("feature_dim"));
+    c.height = header_int(hdr, "height");
+    c.width = header_int(hdr, "width");
+    c.feature_dim = header_int(hdr, "feature_dim");
     for (const Json& f : hdr.at("frames").as_array()) c.frames.push_back(f.as_int());
   } catch (const Error& e) {
     throw file_error(path, std::string("bad chunk header: ") + e.what());
@@ -209,14 +218,26 @@ ChunkData read_chunk_file(const std::string& path, unsigned parts) {
   if (n <= 0 || c.height <= 0 || c.width <= 0 || c.feature_dim <= 0)
     throw file_error(path, "bad chunk header: empty or non-positive sizes");
   const int64_t hw = int64_t(c.height) * c.width;
+  // Element counts below are n * hw * 3 and n * feature_dim: they must not overflow int64 (the
+  // sections' sizes are then checked against the file's).
+  if (hw > std::numeric_limits<int64_t>::max() / 3 / n ||
+      c.feature_dim > std::numeric_limits<int64_t>::max() / n)
+    throw file_error(path, "bad chunk header: sizes too large");
   bool have_poses = false, have_features = false;
   for (const Json& s : hdr.at("sections").as_array()) {
     std::string name = s.get_string("name"), dtype = s.get_string("dtype");
     uint64_t off = uint64_t(s.get_int("offset")), bytes = uint64_t(s.get_int("bytes"));
     uint32_t crc = uint32_t(s.get_int("crc32c"));
     auto fail = [&](const std::string& m) { return file_error(path, "section '" + name + "': " + m); };
+    // The product of the dimensions, kept within the file's size: a shape such as
+    // [4294967296, 4294967296] overflowed int64 here (undefined; found writing fuzz_chunk_file).
     int64_t count = 1;
-    for (const Json& v : s.at("shape").as_array()) count *= v.as_int();
+    for (const Json& v : s.at("shape").as_array()) {
+      const int64_t dim = v.as_int();
+      if (dim < 0) throw fail("negative dimension in the shape");
+      if (dim != 0 && count > int64_t(size) / dim) throw fail("shape is larger than the file");
+      count *= dim;
+    }
     size_t es = dtype_size(dtype);
     if (es == 0) throw fail("unknown dtype '" + dtype + "'");
     if (uint64_t(count) * es != bytes) throw fail("shape and byte count disagree");

@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdint>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "ffvo/postopt/chunk_store.h"
@@ -35,6 +37,15 @@ bool same_info(const ChunkRunInfo& a, const ChunkRunInfo& b) {
          a.source == b.source && a.model == b.model;
 }
 
+// chunk_size and overlap are ints in the run info: 4294967308 must not be read as 12 (and then
+// match a run with chunks of 12 on --resume).
+int manifest_int(const Json& m, const char* key) {
+  const int64_t v = m.get_int(key);
+  if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+    throw Error(std::string("key '") + key + "': " + std::to_string(v) + " is out of range");
+  return int(v);
+}
+
 void load_manifest(const std::string& dir, ChunkRunInfo* info, std::vector<ChunkEntry>* entries) {
   std::string mp = manifest_path(dir);
   std::ifstream in(mp, std::ios::binary);
@@ -46,8 +57,8 @@ void load_manifest(const std::string& dir, ChunkRunInfo* info, std::vector<Chunk
     if (m.get_string("format") != "ffvo-chunks" || m.get_int("version") != 1)
       throw Error("unsupported manifest format or version");
     info->n_frames = m.get_int("n_frames");
-    info->chunk_size = int(m.get_int("chunk_size"));
-    info->overlap = int(m.get_int("overlap"));
+    info->chunk_size = manifest_int(m, "chunk_size");
+    info->overlap = manifest_int(m, "overlap");
     info->source = m.get_string("source");
     info->model = m.get_string("model");
     for (const Json& e : m.at("chunks").as_array()) {
@@ -57,8 +68,11 @@ void load_manifest(const std::string& dir, ChunkRunInfo* info, std::vector<Chunk
       ce.kind = kind == "loop" ? ChunkKind::kLoop : ChunkKind::kSequential;
       ce.id = e.get_int("id");
       ce.file = e.get_string("file");
-      ce.bytes = uint64_t(e.get_int("bytes"));
-      ce.header_crc = uint32_t(e.get_int("header_crc32c"));
+      const int64_t bytes = e.get_int("bytes"), crc = e.get_int("header_crc32c");
+      if (bytes < 0 || crc < 0 || crc > int64_t(UINT32_MAX))
+        throw Error("chunk entry " + std::to_string(entries->size()) + ": bytes or header_crc32c out of range");
+      ce.bytes = uint64_t(bytes);
+      ce.header_crc = uint32_t(crc);
       for (const Json& f : e.at("frames").as_array()) ce.frames.push_back(f.as_int());
       if (ce.file.find('/') != std::string::npos || ce.file.empty())
         throw Error("chunk file name '" + ce.file + "' must be a plain name in the folder");

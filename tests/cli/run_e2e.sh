@@ -21,24 +21,37 @@ done
 [ "$(wc -l < "$tmp/a/poses_kitti.txt")" = 36 ] || fail "poses_kitti.txt should have 36 lines"
 grep -q '"ate_sim3_m"' "$tmp/a/metrics.json" || fail "metrics.json has no ATE"
 
-# Interrupt: SIGKILL once two chunks are committed, then resume.
-"$ffvo" run "$tmp/seq" "${args[@]}" --out "$tmp/b" --no-map --no-loops &
+# Interrupt: SIGKILL once two chunks are committed, then resume. On a longer sequence (96 frames:
+# 15 chunks of 12) so that the kill lands mid-run, which is checked before resuming: fewer chunks
+# committed than the run has, and no run manifest (written last). The uninterrupted reference run
+# gives the chunk count and the poses the resumed run must reproduce.
+"$ffvo" synth --out "$tmp/long" --seed 4 --split test --frames 96 --width 224 --height 70 --supersample 1 > /dev/null
+"$ffvo" run "$tmp/long" "${args[@]}" --out "$tmp/ref" --no-map --no-loops
+total=$(sed -n 's/^ *"chunks": \([0-9]*\).*/\1/p' "$tmp/ref/manifest.json")
+[ "${total:-0}" -ge 10 ] || fail "reference run should have at least 10 chunks (got '$total')"
+"$ffvo" run "$tmp/long" "${args[@]}" --out "$tmp/b" --no-map --no-loops &
 pid=$!
 for _ in $(seq 1 600); do
   n=$(grep -o '"kind": "chunk"' "$tmp/b/chunks/manifest.json" 2>/dev/null | wc -l || true)
   [ "${n:-0}" -ge 2 ] && break
   kill -0 $pid 2>/dev/null || break
-  sleep 0.1
+  sleep 0.05
 done
 kill -9 $pid 2>/dev/null || true
 wait $pid 2>/dev/null || true
 committed=$(grep -o '"kind": "chunk"' "$tmp/b/chunks/manifest.json" | wc -l)
 [ "$committed" -ge 1 ] || fail "no chunk committed before the kill"
-"$ffvo" run "$tmp/seq" "${args[@]}" --out "$tmp/b" --no-map --no-loops --resume
+[ "$committed" -lt "$total" ] || fail "the kill landed after inference finished ($committed of $total chunks committed)"
+[ ! -e "$tmp/b/manifest.json" ] || fail "the killed run finished (it wrote manifest.json) before the kill"
+"$ffvo" run "$tmp/long" "${args[@]}" --out "$tmp/b" --no-map --no-loops --resume
 resumed=$(sed -n 's/.*"resumed_chunks": \([0-9]*\).*/\1/p' "$tmp/b/manifest.json")
-[ "${resumed:-0}" -ge 1 ] || fail "the resumed run recomputed every chunk (resumed=$resumed)"
+[ "${resumed:-x}" = "$committed" ] ||
+  fail "the resumed run reused $resumed chunk(s), but $committed were committed before the kill"
+[ "$(grep -o '"kind": "chunk"' "$tmp/b/chunks/manifest.json" | wc -l)" = "$total" ] ||
+  fail "the resumed run did not commit all $total chunks"
+cmp -s "$tmp/b/poses_kitti.txt" "$tmp/ref/poses_kitti.txt" || fail "resumed poses differ from an uninterrupted run"
+echo "run_e2e: killed with $committed of $total chunks committed; the resume reused them all"
 "$ffvo" run "$tmp/seq" "${args[@]}" --out "$tmp/c" --no-map --no-loops
-cmp -s "$tmp/b/poses_kitti.txt" "$tmp/c/poses_kitti.txt" || fail "resumed poses differ from an uninterrupted run"
 # Determinism across thread counts.
 "$ffvo" run "$tmp/seq" --model "$tmp/tiny.ffvo" --width 224 --chunk 12 --overlap 6 --threads 1 --quiet \
   --out "$tmp/d" --no-map --no-loops

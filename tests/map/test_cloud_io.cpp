@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <fstream>
 #include <random>
+#include <string>
+#include <utility>
 
 #include "ffvo/map/cloud_io.h"
 #include "ffvo/runtime/error.h"
@@ -96,6 +98,26 @@ TEST(CloudIo, BadFilesAreClearErrors) {
   std::remove(garbage.c_str());
 }
 
+// Open3D throws std::runtime_error for some malformed PCD headers (here a float field of SIZE 2;
+// fuzz/fuzz_cloud found it with SIZE 40, which the header check now refuses first); that must reach the user as an ffvo::Error naming the file, not as an
+// "internal error" with Open3D's colour codes and source location.
+TEST(CloudIo, Open3dExceptionsBecomeErrorsNamingTheFile) {
+  const std::string pcd = temp_path("bad_size.pcd");
+  std::ofstream(pcd) << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 2\nTYPE F F F\nCOUNT 1 1 1\n"
+                        "WIDTH 1\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n1 2 3\n";
+  try {
+    read_cloud(pcd);
+    FAIL() << "no error";
+  } catch (const ffvo::Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(pcd), std::string::npos) << m;
+    EXPECT_NE(m.find("Unsupported data type"), std::string::npos) << m;
+    EXPECT_EQ(m.find('\x1b'), std::string::npos) << m;
+    EXPECT_EQ(m.find(".cpp:"), std::string::npos) << m;
+  }
+  std::remove(pcd.c_str());
+}
+
 TEST(CloudIo, StatisticalOutlierRemovalDropsFarPoints) {
   Cloud c;
   for (int x = 0; x < 30; ++x)
@@ -114,4 +136,55 @@ TEST(CloudIo, StatisticalOutlierRemovalDropsFarPoints) {
     ASSERT_EQ(r.positions[i].z(), 0.0f);
     ASSERT_EQ(r.confidence[i], 0.5f);
   }
+}
+
+// The PCD header is checked before Open3D reads the file: Open3D 0.16 leaves the point count
+// uninitialised when WIDTH / HEIGHT / POINTS are missing and allocates whatever count a header
+// declares (fuzz/fuzz_cloud). Each case is an error naming the file and the header's problem.
+TEST(CloudIo, PcdHeaderMustDeclareWhatTheFileHolds) {
+  const std::string pcd = temp_path("header.pcd");
+  const std::string head = "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n";
+  const std::pair<std::string, std::string> cases[] = {
+      {head + "VIEWPOINT 0 0 0 1 0 0 0\nDATA ascii\n1 2 3\n", "WIDTH, HEIGHT and POINTS are required"},
+      {head + "WIDTH 2\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n", "differs from POINTS"},
+      {head + "WIDTH 1000000000\nHEIGHT 1\nPOINTS 1000000000\nDATA ascii\n1 2 3\n", "declares 1000000000 points"},
+      {head + "WIDTH 1000\nHEIGHT 1\nPOINTS 1000\nDATA binary\n123456789012", "declares 1000 points"},
+      {"# .PCD v0.7\nFIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n",
+       "same number of fields"},
+  };
+  for (const auto& c : cases) {
+    std::ofstream(pcd, std::ios::binary) << c.first;
+    try {
+      read_cloud(pcd);
+      ADD_FAILURE() << "no error for: " << c.first;
+    } catch (const ffvo::Error& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find(pcd), std::string::npos) << m;
+      EXPECT_NE(m.find(c.second), std::string::npos) << m;
+    }
+  }
+  // A binary PLY shorter than its declared vertices is refused before Open3D allocates them.
+  const std::string ply = temp_path("short.ply");
+  std::ofstream(ply, std::ios::binary) << "ply\nformat binary_little_endian 1.0\nelement vertex 100000000\n"
+                                          "property float x\nproperty float y\nproperty float z\nend_header\n"
+                                       << std::string(24, '\0');
+  try {
+    read_cloud(ply);
+    ADD_FAILURE() << "no error for the short PLY";
+  } catch (const ffvo::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+  }
+  // A property line without type and name crashed Open3D's PLY reader (SIGSEGV).
+  std::ofstream(ply, std::ios::binary) << "ply\nformat binary_little_endian 1.0\nelement vertex 1\n"
+                                          "property float x\nproperty float y\nproperty float z\nproperty\n"
+                                          "end_header\n"
+                                       << std::string(16, '\0');
+  try {
+    read_cloud(ply);
+    ADD_FAILURE() << "no error for the bare property line";
+  } catch (const ffvo::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("PLY header line 7"), std::string::npos) << e.what();
+  }
+  std::remove(pcd.c_str());
+  std::remove(ply.c_str());
 }

@@ -88,5 +88,24 @@ TEST(Config, RoundTripsAndRefusesBadValues) {
   EXPECT_THROW(parse_model_config(odd, "test"), Error);
 }
 
+// Values the struct's int / float cannot hold are errors naming the key, not narrowed into a
+// different network (fuzz/fuzz_manifest: enc_dim 4294967424 was read as 128).
+TEST(Config, RefusesValuesOutOfTheStructsRange) {
+  ModelConfig c;
+  for (const char* key : {"enc_dim", "pos_grid"}) {
+    Json j = model_config_json(c);
+    j[key] = (long long)(4294967296LL + 1024);
+    try {
+      parse_model_config(j, "cfg.json");
+      FAIL() << key;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  }
+  Json eps = model_config_json(c);
+  eps["ln_eps"] = 1e300;  // finite as a double, infinite as the float the model uses
+  EXPECT_THROW(parse_model_config(eps, "cfg.json"), Error);
+}
+
 }  // namespace
 }  // namespace ffvo::model

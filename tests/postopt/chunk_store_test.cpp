@@ -7,9 +7,12 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstring>
 #include <fstream>
+#include <iterator>
 #include <random>
 
+#include "ffvo/runtime/crc32c.h"
 #include "ffvo/runtime/error.h"
 
 using namespace ffvo::postopt;
@@ -178,4 +181,70 @@ TEST(ChunkStore, RejectsInconsistentChunks) {
   EXPECT_NE(error_of([&] { s.put(c); }).find("pose 3"), std::string::npos);
   EXPECT_NE(error_of([] { ChunkStore::create("/tmp/x", ChunkRunInfo{10, 5, 5, "", ""}); }).find("overlap"),
             std::string::npos);
+}
+
+namespace {
+
+// Replaces `from` by `to` in a chunk file's JSON header and re-seals it (length and CRC), so that
+// the reader's checks past the checksum are what is tested. The writer leaves 256 bytes of room.
+void edit_header(const std::string& path, const std::string& from, const std::string& to) {
+  std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+  char pre[16];
+  f.read(pre, 16);
+  uint32_t n;
+  std::memcpy(&n, pre + 8, 4);
+  std::string h(n, '\0');
+  f.read(&h[0], n);
+  const size_t at = h.find(from);
+  ASSERT_NE(at, std::string::npos) << from;
+  h.replace(at, from.size(), to);
+  n = uint32_t(h.size());
+  const uint32_t crc = ffvo::crc32c(h.data(), h.size());
+  std::memcpy(pre + 8, &n, 4);
+  std::memcpy(pre + 12, &crc, 4);
+  f.seekp(0);
+  f.write(pre, 16);
+  f.write(h.data(), std::streamsize(h.size()));
+}
+
+}  // namespace
+
+// Sizes beyond what the structs hold are errors naming the file: a shape whose product
+// overflowed int64 (undefined behaviour) and ints that were narrowed (fuzz/fuzz_chunk_file).
+TEST(ChunkStore, HeaderSizesOutOfRangeAreErrors) {
+  std::string d = fresh_dir("range");
+  ChunkStore s = ChunkStore::create(d, info());
+  s.put(make_chunk(0, 0, 6, false), PointStorage::kF16);
+  const std::string p = d + "/chunk_000000.ffc";
+  const std::string copy = d + "/copy.ffc";
+  auto fresh_copy = [&] {
+    std::ifstream in(p, std::ios::binary);
+    std::ofstream(copy, std::ios::binary) << in.rdbuf();
+  };
+  fresh_copy();
+  edit_header(copy, "\"shape\":[6]", "\"shape\":[4294967296,4294967296,6]");
+  std::string msg = error_of([&] { read_chunk_file(copy); });
+  EXPECT_NE(msg.find(copy), std::string::npos) << msg;
+  EXPECT_NE(msg.find("larger than the file"), std::string::npos) << msg;
+  fresh_copy();
+  edit_header(copy, "\"height\":3", "\"height\":4294967299");  // was read as 3
+  msg = error_of([&] { read_chunk_file(copy); });
+  EXPECT_NE(msg.find("height"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("out of range"), std::string::npos) << msg;
+  fresh_copy();
+  edit_header(copy, "\"width\":5", "\"width\":2147483647");
+  edit_header(copy, "\"height\":3", "\"height\":2147483647");
+  msg = error_of([&] { read_chunk_file(copy); });
+  EXPECT_NE(msg.find("too large"), std::string::npos) << msg;
+
+  // The manifest's chunk size is an int: 4294967302 must not be read as 6 and match the run.
+  std::ifstream in(d + "/manifest.json");
+  std::string m((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t at = m.find("\"chunk_size\": 6");
+  ASSERT_NE(at, std::string::npos) << m;
+  m.replace(at, 15, "\"chunk_size\": 4294967302");
+  std::ofstream(d + "/manifest.json") << m;
+  msg = error_of([&] { ChunkStore::create(d, info(), true); });
+  EXPECT_NE(msg.find("manifest.json"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("chunk_size"), std::string::npos) << msg;
 }

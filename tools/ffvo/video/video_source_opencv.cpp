@@ -4,6 +4,9 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include <sys/stat.h>
+
+#include <cmath>
 #include <cstring>
 #include <deque>
 
@@ -17,13 +20,24 @@ class VideoSource : public FrameSource {
  public:
   VideoSource(const std::string& path, const FrameSelection& sel) : path_(path) {
     open();
-    int64_t n = int64_t(cap_.get(cv::CAP_PROP_FRAME_COUNT));
+    // The container's count is a claim: a damaged header said 10^18 frames and the selection
+    // below asked for that many indices (out of memory; found by fuzz/fuzz_video), and a double
+    // beyond int64 does not convert. A frame takes at least a byte of the file, so a count
+    // beyond the file's size (or none at all) is replaced by counting frames once.
+    const double claimed = cap_.get(cv::CAP_PROP_FRAME_COUNT);
+    struct stat st;
+    const double bytes = ::stat(path_.c_str(), &st) == 0 ? double(st.st_size) : 0.0;
+    int64_t n = claimed >= 1 && claimed <= bytes ? int64_t(claimed) : 0;
     fps_ = cap_.get(cv::CAP_PROP_FPS);
-    if (!(fps_ > 0)) fps_ = 10.0;
-    if (n <= 0) {  // some containers report no count: count by decoding once
+    if (!(fps_ > 0) || !std::isfinite(fps_)) fps_ = 10.0;
+    if (n <= 0) {
       cv::Mat m;
       n = 0;
-      while (cap_.read(m)) ++n;
+      try {
+        while (decode_next(m)) ++n;
+      } catch (const Error& e) {
+        throw file_error(path_, std::string("cannot count its frames: ") + e.what());
+      }
       open();
     }
     if (n <= 0) throw file_error(path_, "video has no decodable frames");
@@ -44,16 +58,26 @@ class VideoSource : public FrameSource {
     if (want < next_) open();
     cv::Mat bgr;
     while (next_ <= want) {
-      if (!cap_.read(bgr) || bgr.empty()) throw Error(frame_name(i) + ": cannot decode this frame");
+      bool ok = false;
+      try {
+        ok = decode_next(bgr);
+      } catch (const Error& e) {
+        throw Error(frame_name(i) + ": cannot decode this frame: " + e.what());
+      }
+      if (!ok) throw Error(frame_name(i) + ": cannot decode this frame");
       ++next_;
     }
     model::RgbImage img;
     img.width = bgr.cols;
     img.height = bgr.rows;
     cv::Mat rgb;
-    if (bgr.channels() == 1) cv::cvtColor(bgr, rgb, cv::COLOR_GRAY2RGB);
-    else if (bgr.channels() == 4) cv::cvtColor(bgr, rgb, cv::COLOR_BGRA2RGB);
-    else cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+    try {
+      if (bgr.channels() == 1) cv::cvtColor(bgr, rgb, cv::COLOR_GRAY2RGB);
+      else if (bgr.channels() == 4) cv::cvtColor(bgr, rgb, cv::COLOR_BGRA2RGB);
+      else cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+    } catch (const cv::Exception& e) {
+      throw Error(frame_name(i) + ": cannot convert this frame to RGB: OpenCV: " + e.err);
+    }
     if (rgb.depth() != CV_8U) throw Error(frame_name(i) + ": not an 8-bit video");
     img.rgb.resize(size_t(img.width) * img.height * 3);
     for (int y = 0; y < img.height; ++y)
@@ -65,10 +89,25 @@ class VideoSource : public FrameSource {
 
  private:
   static constexpr size_t kCache = 256;  // covers the default 120/60 chunk overlap
+  // One decoded frame. OpenCV reports some damaged streams by throwing cv::Exception (e.g. an
+  // assertion on the frame's row step), which used to escape as an "internal error" without the
+  // file's name (found by fuzz/fuzz_video): here it becomes an ffvo::Error.
+  bool decode_next(cv::Mat& m) {
+    try {
+      return cap_.read(m) && !m.empty();
+    } catch (const cv::Exception& e) {
+      throw Error("OpenCV: " + e.err);
+    }
+  }
   void open() {
     cap_.release();
-    if (!cap_.open(path_, cv::CAP_FFMPEG) && !cap_.open(path_))
-      throw file_error(path_, "cannot open video (unreadable, or a codec OpenCV's FFmpeg lacks)");
+    bool opened = false;
+    try {
+      opened = cap_.open(path_, cv::CAP_FFMPEG) || cap_.open(path_);
+    } catch (const cv::Exception& e) {
+      throw file_error(path_, "cannot open video: OpenCV: " + e.err);
+    }
+    if (!opened) throw file_error(path_, "cannot open video (unreadable, or a codec OpenCV's FFmpeg lacks)");
     next_ = 0;
   }
   std::string path_;
