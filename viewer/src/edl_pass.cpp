@@ -50,34 +50,10 @@ void main() {
 }
 )";
 
-GLuint compile(const gl::Functions& gl, GLenum type, const char* src) {
-  const GLuint s = gl.CreateShader(type);
-  gl.ShaderSource(s, 1, &src, nullptr);
-  gl.CompileShader(s);
-  GLint ok = 0;
-  gl.GetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[2048] = {0};
-    gl.GetShaderInfoLog(s, sizeof log, nullptr, log);
-    throw Error(std::string("eye-dome lighting: shader does not compile: ") + log);
-  }
-  return s;
-}
-
 }  // namespace
 
 EdlPass::EdlPass(const gl::Functions& gl) : gl_(gl) {
-  const GLuint vs = compile(gl, GL_VERTEX_SHADER, kEdlVertex);
-  const GLuint fs = compile(gl, GL_FRAGMENT_SHADER, kEdlFragment);
-  program_ = gl.CreateProgram();
-  gl.AttachShader(program_, vs);
-  gl.AttachShader(program_, fs);
-  gl.LinkProgram(program_);
-  gl.DeleteShader(vs);
-  gl.DeleteShader(fs);
-  GLint ok = 0;
-  gl.GetProgramiv(program_, GL_LINK_STATUS, &ok);
-  if (!ok) throw Error("eye-dome lighting: shader program does not link");
+  program_ = gl::link_program(gl, kEdlVertex, kEdlFragment, "eye-dome lighting");
   gl.GenVertexArrays(1, &vao_);
 }
 

@@ -11,41 +11,6 @@ namespace ffvo::gl {
 
 namespace {
 
-unsigned compile(const Functions& gl, GLenum type, const char* src, const char* name) {
-  GLuint s = gl.CreateShader(type);
-  gl.ShaderSource(s, 1, &src, nullptr);
-  gl.CompileShader(s);
-  GLint ok = 0;
-  gl.GetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[2048] = {0};
-    gl.GetShaderInfoLog(s, sizeof(log) - 1, nullptr, log);
-    gl.DeleteShader(s);
-    throw Error(std::string("mesh renderer: shader ") + name + " does not compile: " + log);
-  }
-  return s;
-}
-
-unsigned link(const Functions& gl, const char* vs_src, const char* fs_src, const char* name) {
-  GLuint vs = compile(gl, GL_VERTEX_SHADER, vs_src, name);
-  GLuint fs = compile(gl, GL_FRAGMENT_SHADER, fs_src, name);
-  GLuint p = gl.CreateProgram();
-  gl.AttachShader(p, vs);
-  gl.AttachShader(p, fs);
-  gl.LinkProgram(p);
-  gl.DeleteShader(vs);
-  gl.DeleteShader(fs);
-  GLint ok = 0;
-  gl.GetProgramiv(p, GL_LINK_STATUS, &ok);
-  if (!ok) {
-    char log[2048] = {0};
-    gl.GetProgramInfoLog(p, sizeof(log) - 1, nullptr, log);
-    gl.DeleteProgram(p);
-    throw Error(std::string("mesh renderer: program ") + name + " does not link: " + log);
-  }
-  return p;
-}
-
 GLint loc(const Functions& gl, unsigned program, const char* name) {
   return gl.GetUniformLocation(program, name);
 }
@@ -73,8 +38,8 @@ MeshRenderer::MeshRenderer(const Functions& gl, int width, int height)
   GLenum status = gl_.CheckFramebufferStatus(GL_FRAMEBUFFER);
   if (status != GL_FRAMEBUFFER_COMPLETE)
     throw Error("mesh renderer: framebuffer incomplete (status " + std::to_string(status) + ")");
-  mesh_program_ = link(gl_, kMeshVertexShader, kMeshFragmentShader, "mesh");
-  sky_program_ = link(gl_, kSkyVertexShader, kSkyFragmentShader, "sky");
+  mesh_program_ = link_program(gl_, kMeshVertexShader, kMeshFragmentShader, "mesh renderer (mesh)");
+  sky_program_ = link_program(gl_, kSkyVertexShader, kSkyFragmentShader, "mesh renderer (sky)");
   gl_.GenVertexArrays(1, &sky_vao_);
   check("setup");
 }

@@ -56,20 +56,6 @@ struct Renderer::Impl {
   double ground_height = 0;
   std::unique_ptr<EdlPass> edl;  // made on first use
 
-  GLuint compile(GLenum type, const char* src) {
-    const GLuint s = gl.CreateShader(type);
-    gl.ShaderSource(s, 1, &src, nullptr);
-    gl.CompileShader(s);
-    GLint ok = 0;
-    gl.GetShaderiv(s, GL_COMPILE_STATUS, &ok);
-    if (!ok) {
-      char log[2048] = {0};
-      gl.GetShaderInfoLog(s, sizeof log, nullptr, log);
-      throw Error(std::string("renderer: shader does not compile: ") + log);
-    }
-    return s;
-  }
-
   void setup_attributes() {
     gl.EnableVertexAttribArray(0);
     gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex), nullptr);
@@ -104,17 +90,7 @@ struct Renderer::Impl {
 Renderer::Renderer(const gl::Functions& gl) : impl_(new Impl) {
   Impl& m = *impl_;
   m.gl = gl;
-  const GLuint vs = m.compile(GL_VERTEX_SHADER, kVertexShader);
-  const GLuint fs = m.compile(GL_FRAGMENT_SHADER, kFragmentShader);
-  m.program = gl.CreateProgram();
-  gl.AttachShader(m.program, vs);
-  gl.AttachShader(m.program, fs);
-  gl.LinkProgram(m.program);
-  gl.DeleteShader(vs);
-  gl.DeleteShader(fs);
-  GLint ok = 0;
-  gl.GetProgramiv(m.program, GL_LINK_STATUS, &ok);
-  if (!ok) throw Error("renderer: shader program does not link");
+  m.program = gl::link_program(gl, kVertexShader, kFragmentShader, "renderer");
   m.loc_mvp = gl.GetUniformLocation(m.program, "mvp");
   m.loc_point_size = gl.GetUniformLocation(m.program, "point_size");
   gl.GenVertexArrays(1, &m.dyn_vao);

@@ -1,13 +1,11 @@
 #include "depth_export.h"
 
 #include <dirent.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <vector>
 
@@ -22,18 +20,7 @@ namespace ffvo::exporter {
 
 namespace {
 
-bool exists(const std::string& p) {
-  struct stat st;
-  return ::stat(p.c_str(), &st) == 0;
-}
-
-std::string real_path(const std::string& p) {
-  char* r = ::realpath(p.c_str(), nullptr);
-  if (!r) return p;
-  std::string s(r);
-  std::free(r);
-  return s;
-}
+bool exists(const std::string& p) { return path_exists(p); }
 
 bool ends_with(const std::string& s, const char* suffix) {
   const size_t n = std::strlen(suffix);
@@ -81,8 +68,7 @@ DepthExportSummary write_depth_export(const std::string& run_dir, const std::str
     throw file_error(run_dir + "/run_frames.json", "lists " + std::to_string(rf.chunk_to_world.size()) +
                                                        " chunk transforms but chunks/ has " + std::to_string(seq.size()));
   const std::string run_real = real_path(run_dir);
-  if (exists(out_dir + "/manifest.json") && real_path(out_dir) != run_real)
-    throw file_error(out_dir, "holds another run (manifest.json); export into an empty folder or the run's own");
+  check_export_target(run_dir, out_dir);
   const std::string final_dir = out_dir + "/depth", marker = "ffvo depth export of " + run_real + "\n";
   if (exists(final_dir)) {
     std::string found;

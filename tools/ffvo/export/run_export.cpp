@@ -15,17 +15,7 @@
 
 namespace ffvo::exporter {
 
-namespace {
-
-std::string read_text(const std::string& path, const std::string& why) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw file_error(path, "cannot open (" + why + ")");
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-bool exists(const std::string& p) {
+bool path_exists(const std::string& p) {
   struct stat st;
   return ::stat(p.c_str(), &st) == 0;
 }
@@ -37,6 +27,23 @@ std::string real_path(const std::string& p) {
   std::free(r);
   return s;
 }
+
+void check_export_target(const std::string& run_dir, const std::string& out_dir) {
+  if (path_exists(out_dir + "/manifest.json") && real_path(out_dir) != real_path(run_dir))
+    throw file_error(out_dir, "holds another run (manifest.json); export into an empty folder or the run's own");
+}
+
+namespace {
+
+std::string read_text(const std::string& path, const std::string& why) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw file_error(path, "cannot open (" + why + ")");
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+bool exists(const std::string& p) { return path_exists(p); }
 
 void remove_tree(const std::string& dir) {
   // Only our own export folders: the three models' files, the marker, then the folder.
@@ -350,8 +357,7 @@ ColmapModel build_colmap_model(const std::string& run_dir, const ColmapExportOpt
 std::string write_colmap_export(const ColmapModel& m, const std::string& run_dir, const std::string& out_dir,
                                 bool text) {
   const std::string run_real = real_path(run_dir);
-  if (exists(out_dir + "/manifest.json") && real_path(out_dir) != run_real)
-    throw file_error(out_dir, "holds another run (manifest.json); export into an empty folder or the run's own");
+  check_export_target(run_dir, out_dir);
   const std::string sparse = out_dir + "/sparse", final_dir = sparse + "/0";
   const std::string marker = "ffvo export of " + run_real + "\n";
   if (exists(final_dir)) {

@@ -16,6 +16,13 @@
 
 namespace ffvo::exporter {
 
+// The file helpers the exports share.
+bool path_exists(const std::string& p);
+std::string real_path(const std::string& p);  // p itself when it cannot be resolved
+// Refuses (ffvo::Error naming out_dir) an export target that holds another run (its
+// manifest.json): an export goes into an empty folder or the run's own.
+void check_export_target(const std::string& run_dir, const std::string& out_dir);
+
 // run_frames.json.
 struct RunFrames {
   std::string image_dir;                 // the folder image names are relative to ("" for a video)

@@ -4,6 +4,7 @@
 // libGL live in one binary without one silently swallowing the other's calls (spec/deps.md).
 // Include this instead of any GL header; it uses glcorearb.h's types and enums only.
 #pragma once
+#include <string>
 #define GL_GLEXT_PROTOTYPES 0
 #include <GL/glcorearb.h>
 
@@ -94,5 +95,9 @@ using GetProcFn = void* (*)(const char* name);
 // Fills `f` through `get_proc` ("gl" is prefixed to each name). Returns the name of the first
 // entry point that could not be loaded, or nullptr when all were found.
 const char* load_functions(Functions* f, GetProcFn get_proc);
+
+// Compiles and links a vertex + fragment shader pair; throws ffvo::Error naming `what` and
+// carrying the driver's log when either stage fails (nothing is left allocated then).
+GLuint link_program(const Functions& gl, const char* vs_src, const char* fs_src, const std::string& what);
 
 }  // namespace ffvo::gl
