@@ -109,13 +109,19 @@ void jpeg_error_exit(j_common_ptr cinfo) {
   (*cinfo->err->format_message)(cinfo, e->msg);
   longjmp(e->jmp, 1);
 }
-void jpeg_silent(j_common_ptr, int) {}
+// libjpeg reports damaged data (a stream that ends early, corrupt entropy data, a bad marker)
+// as a warning (level -1) and goes on inventing grey pixels; a frame made up that way would reach
+// the network as if it were real, so a warning is an error here. Trace messages (level >= 0)
+// stay silent.
+void jpeg_warning_is_error(j_common_ptr cinfo, int level) {
+  if (level < 0) jpeg_error_exit(cinfo);
+}
 
 bool decode_jpeg(FILE* f, RgbImage* img, JpegErr* err) {
   jpeg_decompress_struct cinfo;
   cinfo.err = jpeg_std_error(&err->mgr);
   err->mgr.error_exit = jpeg_error_exit;
-  err->mgr.emit_message = jpeg_silent;
+  err->mgr.emit_message = jpeg_warning_is_error;
   if (setjmp(err->jmp)) {
     jpeg_destroy_decompress(&cinfo);
     return false;
@@ -139,9 +145,15 @@ bool decode_jpeg(FILE* f, RgbImage* img, JpegErr* err) {
   }
   img->width = int(w);
   img->height = int(h);
-  img->rgb.resize(size_t(w) * h * 3);
+  // Reserved, then filled row by row: a header that declares 10k x 14k pixels over a few bytes
+  // of data (fuzz/known_slow/) fails at its first missing row instead of first zero-filling
+  // hundreds of megabytes.
+  img->rgb.clear();
+  img->rgb.reserve(size_t(w) * h * 3);
   while (cinfo.output_scanline < cinfo.output_height) {
-    JSAMPROW row = img->rgb.data() + size_t(cinfo.output_scanline) * w * 3;
+    const size_t at = img->rgb.size();
+    img->rgb.resize(at + size_t(w) * 3);
+    JSAMPROW row = img->rgb.data() + at;
     jpeg_read_scanlines(&cinfo, &row, 1);
   }
   jpeg_finish_decompress(&cinfo);
