@@ -42,7 +42,8 @@ int cmd_defaults(int argc, char** argv) {
     Blob blob(path);
     now = model::read_run_defaults(blob);
     if (blob.find_meta(kBlobKeyConfig)) {
-      const Json* p = blob.meta_json(kBlobKeyConfig).find("patch_size");
+      const Json cfg = blob.meta_json(kBlobKeyConfig);  // held: find() points into it
+      const Json* p = cfg.find("patch_size");
       if (p && p->is_number()) patch = int(p->as_number());
     }
   }
