@@ -10,17 +10,5 @@ pkgs=(cmake g++ make pkg-config git
       xvfb xauth libgl1-mesa-dri unzip colmap python3 python3-venv python3-numpy
       python3-opencv)  # python3-opencv: the ORB VO anchor of tools/eval_real.py
 if [ "${FFVO_WITH_TORCH:-0}" = 1 ]; then pkgs+=(python3-torch python3-numpy); fi
-missing=()
-for p in "${pkgs[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -eq 0 ]; then
-  echo "install_deps: all ${#pkgs[@]} packages present"
-  exit 0
-fi
-SUDO=""
-[ "$(id -u)" = 0 ] || SUDO=sudo
-echo "install_deps: installing ${missing[*]}"
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -q
-$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+source "$(dirname "$0")/ci/apt_ensure.sh"
+apt_ensure install_deps "${pkgs[@]}"

@@ -17,19 +17,8 @@ dir="${FFVO_AARCH64_BUILD_DIR:-build-aarch64}"
 # and tests link (libpng, libjpeg, gtest). Multiarch needs the arm64 architecture enabled.
 pkgs=(cmake make g++-aarch64-linux-gnu qemu-user
       libpng-dev:arm64 libjpeg62-turbo-dev:arm64 libgtest-dev:arm64)
-SUDO=""
-[ "$(id -u)" = 0 ] || SUDO=sudo
-missing=()
-for p in "${pkgs[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  echo "aarch64: installing ${missing[*]}"
-  dpkg --print-foreign-architectures | grep -qx arm64 || $SUDO dpkg --add-architecture arm64
-  export DEBIAN_FRONTEND=noninteractive
-  $SUDO apt-get update -q
-  $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
-fi
+source tools/ci/apt_ensure.sh
+APT_ENSURE_ARCH=arm64 apt_ensure aarch64 "${pkgs[@]}"
 
 cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Release \
   -DCMAKE_TOOLCHAIN_FILE="$PWD/cmake/toolchains/aarch64-linux-gnu.cmake" \

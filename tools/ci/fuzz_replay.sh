@@ -14,18 +14,8 @@ dir="${FFVO_FUZZ_BUILD_DIR:-build-fuzz}"
 # clang (so named here for --no-install-recommends); the rest is what the targets compile against.
 pkgs=(cmake make g++ clang libclang-rt-14-dev libpng-dev libjpeg-dev libeigen3-dev libopen3d-dev
       libopencv-dev)
-SUDO=""
-[ "$(id -u)" = 0 ] || SUDO=sudo
-missing=()
-for p in "${pkgs[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  echo "fuzz_replay: installing ${missing[*]}"
-  export DEBIAN_FRONTEND=noninteractive
-  $SUDO apt-get update -q
-  $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
-fi
+source tools/ci/apt_ensure.sh
+apt_ensure fuzz_replay "${pkgs[@]}"
 
 CC=clang CXX=clang++ cmake -S . -B "$dir" -DFFVO_RUNTIME_ONLY=ON -DFFVO_BUILD_FUZZ=ON \
   -DFFVO_BUILD_TESTS=OFF > /dev/null

@@ -134,8 +134,8 @@ DepthExportSummary write_depth_export(const std::string& run_dir, const std::str
     for (size_t f = 0; f < done.size(); ++f)
       if (!done[f]) throw file_error(run_dir + "/chunks", "no chunk holds frame " + std::to_string(f));
 
-    // The camera at the depth resolution: the run's (given or estimated) scaled from the input
-    // frames, pixel centres kept (OpenCV convention on both sides).
+    // The camera at the depth resolution: the run's (given or estimated), rescaled from the input
+    // frames (OpenCV convention on both sides).
     Json j = Json::object();
     j["format"] = rf.metric ? "png16_mm" : "pfm_f32";
     j["units"] = rf.metric ? "metres" : "run units (no metric scale)";
@@ -143,17 +143,7 @@ DepthExportSummary write_depth_export(const std::string& run_dir, const std::str
     j["invalid"] = 0;
     j["width"] = w;
     j["height"] = h;
-    if (ri.used.width > 0) {
-      const double sx = double(w) / ri.used.width, sy = double(h) / ri.used.height;
-      Json k = Json::object();
-      k["fx"] = ri.used.fx * sx;
-      k["fy"] = ri.used.fy * sy;
-      k["cx"] = (ri.used.cx + 0.5) * sx - 0.5;
-      k["cy"] = (ri.used.cy + 0.5) * sy - 0.5;
-      j["intrinsics"] = k;
-    } else {
-      j["intrinsics"] = Json();  // none estimated and none given
-    }
+    j["intrinsics"] = ri.used.width > 0 ? intrinsics_json(rescale(ri.used, w, h)) : Json();  // none: not estimated or given
     Json frames = Json::array();
     for (size_t f = 0; f < rf.names.size(); ++f) {
       Json e = Json::object();
