@@ -26,7 +26,7 @@ if [ "$what" = all ] || [ "$what" = asan ]; then
   cmake --build build-asan -j"$jobs"
   # The window-backend test needs an X server (as in tools/run_tests.sh).
   (cd build-asan &&
-   xvfb-run -a -s "-screen 0 1024x768x24" ctest --output-on-failure -j"$jobs" --timeout 1800)
+   xvfb-run -a -s "-screen 0 1024x768x24 -noreset" ctest --output-on-failure -j"$jobs" --timeout 1800)
 fi
 
 if [ "$what" = all ] || [ "$what" = tsan ]; then
