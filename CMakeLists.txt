@@ -4,7 +4,8 @@ project(ffvo VERSION 0.1.0 LANGUAGES C CXX)
 # FFVO: monocular driving video -> camera poses and a global 3-D map.
 # Libraries, one per folder, dependencies one way:
 #   runtime (std only) <- quant <- model          (the vehicle build: FFVO_RUNTIME_ONLY=ON)
-#   postopt (Eigen, Ceres), map (Eigen, Open3D), viewer (GL, OSMesa, GLFW), tools (all)
+#   postopt (Eigen, Ceres), map (Eigen, Open3D), viewer (GL, OSMesa, GLFW)
+#   pipeline (model, postopt, map; OpenCV for video input) <- tools (all)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -19,6 +20,7 @@ option(FFVO_BUILD_TESTS "Build the test suite" ON)
 option(FFVO_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(FFVO_SANITIZE "Build with ASan + UBSan" OFF)
 option(FFVO_BUILD_FUZZ "libFuzzer targets in fuzz/ (configure with CC=clang CXX=clang++)" OFF)
+option(FFVO_BUILD_PYTHON "The ffvo Python package, tools/python/ (pybind11; docs/python.md)" OFF)
 
 add_compile_options(-Wall -Wextra)
 if(FFVO_SANITIZE)
@@ -52,8 +54,12 @@ if(NOT FFVO_RUNTIME_ONLY)
   add_subdirectory(postopt)
   add_subdirectory(map)
   add_subdirectory(viewer)
+  add_subdirectory(pipeline)
 endif()
 add_subdirectory(tools)
+if(FFVO_BUILD_PYTHON)
+  add_subdirectory(tools/python python)  # binary dir <build>/python: PYTHONPATH=<build>/python
+endif()
 
 include(FfvoInstall)
 if(FFVO_BUILD_FUZZ)

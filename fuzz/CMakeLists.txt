@@ -45,12 +45,14 @@ ffvo_fuzz_target(fuzz_json fuzz_json.cpp ${FFVO_FUZZ_RUNTIME})
 # (not instrumented): the fuzzer covers our use of them, and ASan still sees our buffers.
 set(M ${CMAKE_SOURCE_DIR}/model/src)
 set(T ${CMAKE_SOURCE_DIR}/tools/ffvo)
+set(FS ${CMAKE_SOURCE_DIR}/pipeline/src)  # the frame sources
 ffvo_fuzz_target(fuzz_image fuzz_image.cpp ${FFVO_FUZZ_RUNTIME} ${R}/atomic_file.cpp
                  ${R}/resize.cpp ${M}/image_io.cpp ${M}/preprocess.cpp)
 ffvo_fuzz_target(fuzz_frame_source fuzz_frame_source.cpp ${FFVO_FUZZ_RUNTIME} ${R}/atomic_file.cpp
-                 ${M}/image_io.cpp ${T}/frame_source.cpp ${T}/video/video_source_none.cpp)
+                 ${M}/image_io.cpp ${M}/image_io_write.cpp ${FS}/frame_source.cpp
+                 ${FS}/video_source_none.cpp)
 foreach(t fuzz_image fuzz_frame_source)
-  target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR}/model/include ${T})
+  target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR}/model/include ${CMAKE_SOURCE_DIR}/pipeline/include ${T})
   target_link_libraries(${t} PRIVATE PNG::PNG JPEG::JPEG)
 endforeach()
 
@@ -90,8 +92,8 @@ if(NOT OpenCV_FOUND)
   find_package(OpenCV REQUIRED COMPONENTS core imgproc videoio)
 endif()
 ffvo_fuzz_target(fuzz_video fuzz_video.cpp ${FFVO_FUZZ_RUNTIME} ${R}/atomic_file.cpp
-                 ${M}/image_io.cpp ${T}/frame_source.cpp ${T}/video/video_source_opencv.cpp)
-target_include_directories(fuzz_video PRIVATE ${CMAKE_SOURCE_DIR}/model/include ${T} ${OpenCV_INCLUDE_DIRS})
+                 ${M}/image_io.cpp ${FS}/frame_source.cpp ${FS}/video_source_opencv.cpp)
+target_include_directories(fuzz_video PRIVATE ${CMAKE_SOURCE_DIR}/model/include ${CMAKE_SOURCE_DIR}/pipeline/include ${T} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(fuzz_video PRIVATE PNG::PNG JPEG::JPEG ${OpenCV_LIBS})
 
 # Every target, for the CI replay (tools/ci/fuzz_replay.sh builds this one).

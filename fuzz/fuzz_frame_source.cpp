@@ -12,7 +12,7 @@
 #include "ffvo/model/image_io.h"
 #include "ffvo/runtime/atomic_file.h"
 #include "ffvo/runtime/error.h"
-#include "frame_source.h"
+#include "ffvo/pipeline/frame_source.h"
 #include "fuzz_scratch_dir.h"
 
 namespace {
@@ -34,7 +34,7 @@ void make_folders(const std::string& root) {
 }
 
 void check_order(const std::vector<std::string>& s) {
-  using ffvo::cli::natural_less;
+  using ffvo::natural_less;
   for (size_t i = 0; i < s.size(); ++i) {
     if (natural_less(s[i], s[i])) std::abort();
     for (size_t j = 0; j < s.size(); ++j) {
@@ -63,7 +63,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   if (size < 4) return 0;
   bool tum = data[0] & 1;
-  ffvo::cli::FrameSelection sel;
+  ffvo::FrameSelection sel;
   sel.start = data[1] % 5;
   sel.end = int(data[2] % 6) - 1;  // -1: to the end
   sel.stride = int(data[3] % 4);   // 0 is invalid: must be an Error
@@ -81,7 +81,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::string dir = scratch.path() + (tum ? "/tum" : "/kitti");
   ffvo::write_file_atomic(dir + (tum ? "/rgb.txt" : "/times.txt"), text);
   try {
-    auto src = ffvo::cli::open_frame_source(dir, sel);
+    auto src = ffvo::open_frame_source(dir, sel);
     if (src->size() <= 0) std::abort();  // an empty selection must be an Error
     for (int64_t i = 0; i < src->size(); ++i) {
       if (src->source_index(i) < 0) std::abort();

@@ -13,7 +13,7 @@
 
 #include "ffvo/runtime/atomic_file.h"
 #include "ffvo/runtime/error.h"
-#include "frame_source.h"
+#include "ffvo/pipeline/frame_source.h"
 #include "fuzz_scratch_dir.h"
 
 namespace {
@@ -39,7 +39,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = scratch.path() + "/in.mkv";
   ffvo::write_file_atomic(path, data, size);
   try {
-    auto src = ffvo::cli::open_frame_source(path, ffvo::cli::FrameSelection{});
+    auto src = ffvo::open_frame_source(path, ffvo::FrameSelection{});
     if (src->size() <= 0) std::abort();
     for (int64_t i = 0; i < src->size() && i < kMaxFrames; ++i) {
       if (src->source_index(i) != i) std::abort();

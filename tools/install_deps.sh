@@ -8,7 +8,8 @@ pkgs=(cmake g++ make pkg-config git
       libpng-dev libjpeg-dev libopencv-dev
       libgtest-dev libgmock-dev libbenchmark-dev libdnnl-dev libopenblas-dev
       xvfb xauth libgl1-mesa-dri unzip colmap python3 python3-venv python3-numpy
-      python3-opencv)  # python3-opencv: the ORB VO anchor of tools/eval_real.py
+      python3-opencv   # python3-opencv: the ORB VO anchor of tools/eval_real.py
+      python3-dev python3-pybind11 python3-pytest)  # the Python package's module and its tests
 if [ "${FFVO_WITH_TORCH:-0}" = 1 ]; then pkgs+=(python3-torch python3-numpy); fi
 source "$(dirname "$0")/ci/apt_ensure.sh"
 apt_ensure install_deps "${pkgs[@]}"

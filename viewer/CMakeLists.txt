@@ -7,4 +7,4 @@ file(GLOB FFVO_VIEWER_SRC CONFIGURE_DEPENDS src/*.cpp)
 add_library(ffvo_viewer ${FFVO_VIEWER_SRC})
 target_include_directories(ffvo_viewer PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(ffvo_viewer PUBLIC ffvo_runtime PRIVATE glfw PNG::PNG ${FFVO_OSMESA_LIB})
+target_link_libraries(ffvo_viewer PUBLIC ffvo_runtime ffvo_image_io PRIVATE glfw ${FFVO_OSMESA_LIB})

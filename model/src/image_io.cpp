@@ -1,4 +1,5 @@
-// PNG / JPEG decoding to 8-bit RGB with the conversions of PIL's .convert("RGB").
+// PNG / JPEG decoding (model/include/ffvo/model/image_io.h): 8-bit RGB with the conversions of
+// PIL's .convert("RGB"), and 16-bit grey PNGs as stored. Encoding: image_io_write.cpp.
 #include "ffvo/model/image_io.h"
 
 #include <png.h>
@@ -11,7 +12,6 @@
 #include <cstring>
 #include <memory>
 
-#include "ffvo/runtime/atomic_file.h"
 #include "ffvo/runtime/error.h"
 
 namespace ffvo::model {
@@ -161,21 +161,83 @@ bool decode_jpeg(FILE* f, RgbImage* img, JpegErr* err) {
   return true;
 }
 
-}  // namespace
 
-RgbImage read_image(const std::string& path) {
+// A one-channel 16-bit PNG into img, samples in host order; other layouts are refused (a depth
+// map read as 8-bit, or a colour image read as depth, would give silently wrong metres).
+bool decode_png_grey16(FILE* f, Grey16Image* img, std::vector<png_bytep>* rows, PngErr* err) {
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, err, png_error_fn,
+                                           png_warning_fn);
+  if (!png) return false;
+  png_infop info = png_create_info_struct(png);
+  if (!info) {
+    png_destroy_read_struct(&png, nullptr, nullptr);
+    return false;
+  }
+  if (setjmp(err->jmp)) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
+  png_init_io(png, f);
+  png_read_info(png, info);
+  png_uint_32 w = png_get_image_width(png, info), h = png_get_image_height(png, info);
+  int color = png_get_color_type(png, info);
+  int depth = png_get_bit_depth(png, info);
+  if (w == 0 || h == 0 || w > kMaxSide || h > kMaxSide || int64_t(w) * h > kMaxPixels) {
+    std::snprintf(err->msg, sizeof(err->msg), "image size %ux%u is invalid or too large", w, h);
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
+  if (color != PNG_COLOR_TYPE_GRAY || depth != 16) {
+    std::snprintf(err->msg, sizeof(err->msg),
+                  "expected one channel of 16-bit samples, found colour type %d at %d bits", color,
+                  depth);
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
+  const uint16_t probe = 1;
+  if (*reinterpret_cast<const uint8_t*>(&probe) == 1) png_set_swap(png);  // PNG is big-endian
+  png_set_interlace_handling(png);
+  png_read_update_info(png, info);
+  if (png_get_rowbytes(png, info) != size_t(w) * 2) {
+    std::snprintf(err->msg, sizeof(err->msg), "unsupported PNG pixel layout");
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
+  img->width = int(w);
+  img->height = int(h);
+  img->samples.resize(size_t(w) * h);
+  rows->resize(h);
+  for (png_uint_32 y = 0; y < h; ++y)
+    (*rows)[y] = reinterpret_cast<png_bytep>(img->samples.data() + size_t(y) * w);
+  png_read_image(png, rows->data());
+  png_read_end(png, nullptr);
+  png_destroy_read_struct(&png, &info, nullptr);
+  return true;
+}
+
+FilePtr open_image(const std::string& path, unsigned char magic[8], size_t* n) {
   FilePtr f(fopen(path.c_str(), "rb"));
   if (!f) throw file_error(path, std::string("cannot open image: ") + std::strerror(errno));
-  unsigned char magic[8] = {0};
-  size_t n = fread(magic, 1, 8, f.get());
+  *n = fread(magic, 1, 8, f.get());
   rewind(f.get());
+  return f;
+}
+
+bool is_png(const unsigned char magic[8], size_t n) { return n == 8 && png_sig_cmp(magic, 0, 8) == 0; }
+
+RgbImage read_rgb(const std::string& path, bool png_only) {
+  unsigned char magic[8] = {0};
+  size_t n = 0;
+  FilePtr f = open_image(path, magic, &n);
   RgbImage img;
-  if (n == 8 && png_sig_cmp(magic, 0, 8) == 0) {
+  if (is_png(magic, n)) {
     auto err = std::make_unique<PngErr>();
     err->msg[0] = 0;
     std::vector<png_bytep> rows;
     if (!decode_png(f.get(), &img, &rows, err.get(), path))
       throw file_error(path, std::string("cannot decode PNG: ") + err->msg);
+  } else if (png_only) {
+    throw file_error(path, "not a PNG file");
   } else if (n >= 3 && magic[0] == 0xFF && magic[1] == 0xD8 && magic[2] == 0xFF) {
     auto err = std::make_unique<JpegErr>();
     err->msg[0] = 0;
@@ -188,23 +250,23 @@ RgbImage read_image(const std::string& path) {
   return img;
 }
 
-void write_png(const std::string& path, const RgbImage& img) {
-  if (img.width <= 0 || img.height <= 0 ||
-      img.rgb.size() != size_t(img.width) * img.height * 3)
-    throw file_error(path, "write_png: image buffer does not match its size");
-  png_image pi;
-  std::memset(&pi, 0, sizeof(pi));
-  pi.version = PNG_IMAGE_VERSION;
-  pi.width = png_uint_32(img.width);
-  pi.height = png_uint_32(img.height);
-  pi.format = PNG_FORMAT_RGB;
-  png_alloc_size_t size = 0;
-  if (!png_image_write_get_memory_size(pi, size, 0, img.rgb.data(), 0, nullptr))
-    throw file_error(path, std::string("cannot encode PNG: ") + pi.message);
-  std::vector<uint8_t> buf(size);
-  if (!png_image_write_to_memory(&pi, buf.data(), &size, 0, img.rgb.data(), 0, nullptr))
-    throw file_error(path, std::string("cannot encode PNG: ") + pi.message);
-  write_file_atomic(path, buf.data(), size);
+}  // namespace
+
+RgbImage read_image(const std::string& path) { return read_rgb(path, false); }
+RgbImage read_png(const std::string& path) { return read_rgb(path, true); }
+
+Grey16Image read_png_grey16(const std::string& path) {
+  unsigned char magic[8] = {0};
+  size_t n = 0;
+  FilePtr f = open_image(path, magic, &n);
+  if (!is_png(magic, n)) throw file_error(path, "not a PNG file");
+  auto err = std::make_unique<PngErr>();
+  err->msg[0] = 0;
+  Grey16Image img;
+  std::vector<png_bytep> rows;
+  if (!decode_png_grey16(f.get(), &img, &rows, err.get()))
+    throw file_error(path, std::string("cannot decode 16-bit grey PNG: ") + err->msg);
+  return img;
 }
 
 }  // namespace ffvo::model

@@ -156,6 +156,17 @@ void ChunkStore::put(const ChunkData& chunk, PointStorage storage) {
   write_manifest();
 }
 
+void ChunkStore::set_frame_count(int64_t n) {
+  for (const ChunkEntry& e : entries_)
+    if (!e.frames.empty() && e.frames.back() >= n)
+      throw Error(dir_ + ": frame count " + std::to_string(n) + " below frame " + std::to_string(e.frames.back()) +
+                  " of " + e.file);
+  if (n <= 0) throw Error(dir_ + ": chunk store needs a positive frame count");
+  if (n == info_.n_frames) return;
+  info_.n_frames = n;
+  write_manifest();
+}
+
 ChunkData ChunkStore::read(const ChunkEntry& entry, unsigned parts) const {
   std::string path = dir_ + "/" + entry.file;
   ChunkData c = read_chunk_file(path, parts);

@@ -1,15 +1,14 @@
-// Rasterizes polylines into an RGB buffer and encodes it with libpng.
+// Rasterizes polylines into an RGB buffer, written by the product's PNG module.
 #include "ffvo/postopt/trajectory_plot.h"
 
 #include "ffvo/postopt/metrics.h"
 
-#include <png.h>
-
 #include <algorithm>
 #include <cmath>
-#include <cstring>
+#include <cstdio>
 
-#include "ffvo/runtime/atomic_file.h"
+#include "ffvo/model/font5x7.h"
+#include "ffvo/model/image_io.h"
 #include "ffvo/runtime/error.h"
 
 namespace ffvo::postopt {
@@ -61,33 +60,17 @@ struct Canvas {
   }
 };
 
-// 3x5 glyphs for the scale-bar label: digits, '.', 'k', 'm'.
-const char* glyph(char ch) {
-  switch (ch) {
-    case '0': return "111101101101111";
-    case '1': return "010110010010111";
-    case '2': return "111001111100111";
-    case '3': return "111001111001111";
-    case '4': return "101101111001001";
-    case '5': return "111100111001111";
-    case '6': return "111100111101111";
-    case '7': return "111001001001001";
-    case '8': return "111101111101111";
-    case '9': return "111101111001111";
-    case '.': return "000000000000010";
-    case 'k': return "100101110101101";
-    case 'm': return "000000110111101";
-    default: return "000000000000000";
-  }
-}
-
+// The product's 5x7 font (the viewer's), each font pixel a scale x scale square.
 void text(Canvas& cv, int x, int y, const std::string& s, int scale, const uint8_t c[3]) {
+  using model::kGlyphHeight;
+  using model::kGlyphWidth;
   for (char ch : s) {
-    const char* g = glyph(ch);
-    for (int r = 0; r < 5; ++r)
-      for (int k = 0; k < 3; ++k)
-        if (g[r * 3 + k] == '1') cv.rect(x + k * scale, y + r * scale, x + (k + 1) * scale - 1, y + (r + 1) * scale - 1, c);
-    x += 4 * scale;
+    if (const uint8_t* g = model::glyph5x7(ch))
+      for (int r = 0; r < kGlyphHeight; ++r)
+        for (int k = 0; k < kGlyphWidth; ++k)
+          if ((g[r] >> (kGlyphWidth - 1 - k)) & 1)
+            cv.rect(x + k * scale, y + r * scale, x + (k + 1) * scale - 1, y + (r + 1) * scale - 1, c);
+    x += (kGlyphWidth + 1) * scale;
   }
 }
 
@@ -96,11 +79,6 @@ double nice_step(double span) {  // 1, 2 or 5 x 10^k, about a fifth of the span
   for (double m : {1.0, 2.0, 5.0, 10.0})
     if (m * p >= raw) return m * p;
   return 10 * p;
-}
-
-void png_write_to_vector(png_structp png, png_bytep data, png_size_t n) {
-  auto* out = static_cast<std::vector<uint8_t>*>(png_get_io_ptr(png));
-  out->insert(out->end(), data, data + n);
 }
 
 }  // namespace
@@ -182,24 +160,9 @@ void write_trajectory_plot(const std::string& path, const std::vector<PlotSeries
   char label[32];
   if (step >= 1000) std::snprintf(label, sizeof label, "%gkm", step / 1000);
   else std::snprintf(label, sizeof label, "%gm", step);
-  text(cv, x0 + bar + 8, y0 - 8, label, 3, black);
+  text(cv, x0 + bar + 8, y0 - 10, label, 2, black);
 
-  std::vector<uint8_t> buf;
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-  png_infop info = png ? png_create_info_struct(png) : nullptr;
-  if (!png || !info) throw file_error(path, "libpng initialisation failed");
-  if (setjmp(png_jmpbuf(png))) {
-    png_destroy_write_struct(&png, &info);
-    throw file_error(path, "PNG encoding failed");
-  }
-  png_set_write_fn(png, &buf, png_write_to_vector, nullptr);
-  png_set_IHDR(png, info, png_uint_32(size), png_uint_32(size), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
-               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_write_info(png, info);
-  for (int y = 0; y < size; ++y) png_write_row(png, &cv.rgb[size_t(y) * size_t(size) * 3]);
-  png_write_end(png, nullptr);
-  png_destroy_write_struct(&png, &info);
-  write_file_atomic(path, buf.data(), buf.size());
+  model::write_png_rgb8(path, size, size, cv.rgb.data());
 }
 
 void write_postopt_plot(const std::string& path, const Trajectory& gt, const Trajectory& odometry,

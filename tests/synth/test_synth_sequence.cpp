@@ -9,12 +9,13 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/LU>
 
+#include "ffvo/model/image_io.h"
 #include "ffvo/runtime/error.h"
-#include "ffvo/synth/png_io.h"
 #include "ffvo/synth/sequence.h"
 #include "synth_test_context.h"
 
@@ -47,6 +48,14 @@ std::string read(const std::string& path) {
   std::stringstream ss;
   ss << f.rdbuf();
   return ss.str();
+}
+
+// A PNG's stored layout from its IHDR chunk (bytes 24 and 25), read here rather than through
+// the decoder, which converts: {bit depth, colour type (0 grey, 2 RGB)}.
+std::pair<int, int> png_layout(const std::string& path) {
+  const std::string b = read(path);
+  if (b.size() < 26 || b.compare(12, 4, "IHDR") != 0) return {-1, -1};
+  return {uint8_t(b[24]), uint8_t(b[25])};
 }
 
 SequenceOptions small(const std::string& name, uint64_t seed, Split split, int frames = 4) {
@@ -146,20 +155,19 @@ TEST(SynthSequence, FilesHaveKittiFormats) {
   for (int k = 0; k < o.frames; k += 5) {
     char name[16];
     std::snprintf(name, sizeof name, "%06d.png", k);
-    DecodedPng img = decode_png(read(o.out + "/image_2/" + name), name);
-    DecodedPng dep = decode_png(read(o.out + "/depth/" + name), name);
-    DecodedPng sky = decode_png(read(o.out + "/sky/" + name), name);
-    EXPECT_EQ(img.channels, 3);
-    EXPECT_EQ(img.bit_depth, 8);
-    EXPECT_EQ(dep.channels, 1);
-    EXPECT_EQ(dep.bit_depth, 16);
-    EXPECT_EQ(sky.bit_depth, 8);
+    EXPECT_EQ(png_layout(o.out + "/image_2/" + name), std::make_pair(8, 2)) << "8-bit RGB";
+    EXPECT_EQ(png_layout(o.out + "/depth/" + name), std::make_pair(16, 0)) << "16-bit grey";
+    EXPECT_EQ(png_layout(o.out + "/sky/" + name), std::make_pair(8, 0)) << "8-bit grey";
+    ffvo::model::RgbImage img = ffvo::model::read_image(o.out + "/image_2/" + name);
+    ffvo::model::Grey16Image dep = ffvo::model::read_png_grey16(o.out + "/depth/" + name);
+    ffvo::model::RgbImage sky = ffvo::model::read_image(o.out + "/sky/" + name);  // grey -> RGB
     ASSERT_EQ(img.width, o.width);
     ASSERT_EQ(dep.height, o.height);
+    ASSERT_EQ(sky.rgb.size(), 3 * dep.samples.size());
     int n_sky = 0, n_valid = 0;
     for (size_t i = 0; i < dep.samples.size(); ++i) {
-      ASSERT_TRUE(sky.samples[i] == 0 || sky.samples[i] == 255);
-      if (sky.samples[i] == 255) {
+      ASSERT_TRUE(sky.rgb[3 * i] == 0 || sky.rgb[3 * i] == 255);
+      if (sky.rgb[3 * i] == 255) {
         ++n_sky;
         ASSERT_EQ(dep.samples[i], 0) << "sky pixel with depth";
       }
@@ -167,7 +175,7 @@ TEST(SynthSequence, FilesHaveKittiFormats) {
     }
     EXPECT_GT(n_valid, int(dep.samples.size()) / 2) << "a street view is mostly geometry";
     // Bottom row is road, never sky.
-    for (int u = 0; u < o.width; ++u) EXPECT_EQ(sky.samples[size_t((o.height - 1) * o.width + u)], 0);
+    for (int u = 0; u < o.width; ++u) EXPECT_EQ(sky.rgb[3 * size_t((o.height - 1) * o.width + u)], 0);
     (void)n_sky;
   }
 }
@@ -192,13 +200,13 @@ TEST(SynthSequence, DepthPosesAndCalibAgreeAcrossFrames) {
   auto depth = [&](int k) {
     char name[16];
     std::snprintf(name, sizeof name, "%06d.png", k);
-    return decode_png(read(o.out + "/depth/" + name), name);
+    return ffvo::model::read_png_grey16(o.out + "/depth/" + name);
   };
   const int a = 0;
   // A later frame that moved at least 1 m (the car may start from rest).
   int b = 1;
   while (b + 1 < o.frames && (pose(b).block<3, 1>(0, 3) - pose(a).block<3, 1>(0, 3)).norm() < 1.0) ++b;
-  DecodedPng da = depth(a), db = depth(b);
+  ffvo::model::Grey16Image da = depth(a), db = depth(b);
   Eigen::Matrix4d T_ba = pose(b).inverse() * pose(a);
   int tested = 0, agree = 0;
   for (int v = 0; v < o.height; ++v)

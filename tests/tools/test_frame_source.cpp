@@ -6,10 +6,10 @@
 #include "ffvo/model/image_io.h"
 #include "ffvo/runtime/atomic_file.h"
 #include "ffvo/runtime/error.h"
-#include "frame_source.h"
+#include "ffvo/pipeline/frame_source.h"
 
 using namespace ffvo;
-using namespace ffvo::cli;
+using namespace ffvo;
 
 namespace {
 std::string fresh_dir(const std::string& name) {

@@ -1,30 +1,6 @@
 #include "run_settings.h"
 
-#include <cstdio>
-
 namespace ffvo::cli {
-namespace {
-
-std::string num(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g", v);
-  return b;
-}
-
-template <typename T, typename Get>
-Chosen<T> choose(const Args& a, const char* flag, const std::optional<T>& from_model, T builtin, Get get) {
-  if (a.has(flag)) return {get(flag), std::string("--") + flag};
-  if (from_model) return {*from_model, "from the model"};
-  return {builtin, "built-in default; the model names none"};
-}
-
-}  // namespace
-
-std::string RunSettings::describe() const {
-  return "width " + std::to_string(width.value) + " (" + width.from + "), chunk " +
-         std::to_string(chunk.value) + " (" + chunk.from + "), overlap " + std::to_string(overlap.value) +
-         " (" + overlap.from + "), conf " + num(conf.value) + " (" + conf.from + ")";
-}
 
 void declare_run_setting_flags(Args& a) {
   a.option("width", "", "network input width (multiple of 14); the height keeps the aspect (default: the model's, else 518)")
@@ -33,15 +9,14 @@ void declare_run_setting_flags(Args& a) {
       .option("conf", "", "map: keep pixels with sigmoid(confidence) above this (default: the model's, else 0.1)");
 }
 
-RunSettings resolve_run_settings(const Args& a, const model::RunDefaults& m) {
-  auto gi = [&a](const char* f) { return a.i(f); };
-  auto gf = [&a](const char* f) { return a.f(f); };
-  RunSettings s;
-  s.width = choose<int>(a, "width", m.input_width, kBuiltinWidth, gi);
-  s.chunk = choose<int>(a, "chunk", m.chunk, kBuiltinChunk, gi);
-  s.overlap = choose<int>(a, "overlap", m.overlap, kBuiltinOverlap, gi);
-  s.conf = choose<double>(a, "conf", m.conf, kBuiltinConf, gf);
-  return s;
+model::RunSettingsRequest run_settings_request(const Args& a) {
+  model::RunSettingsRequest r;
+  r.given_prefix = "--";
+  if (a.has("width")) r.width = a.i("width");
+  if (a.has("chunk")) r.chunk = a.i("chunk");
+  if (a.has("overlap")) r.overlap = a.i("overlap");
+  if (a.has("conf")) r.conf = a.f("conf");
+  return r;
 }
 
 void declare_run_default_flags(Args& a) {

@@ -1,40 +1,26 @@
-// Where `ffvo run` and `ffvo bench` take the network width, chunk, overlap and map confidence
-// threshold from: a flag the user gave, else the model's own defaults (blob metadata,
-// ffvo/model/run_defaults.h), else the built-in defaults of a model that names none. Each
-// choice carries its origin so the command can say it ("width 224 (from the model)").
-// Also the flags that `ffvo convert` and `ffvo defaults` use to store a model's defaults.
+// The CLI's side of the run settings (network width, chunk, overlap, map confidence): the
+// flags `ffvo run` and `ffvo bench` take (an absent flag leaves the choice to the model's
+// defaults, then the built-ins: ffvo/model/run_settings.h), and the flags with which
+// `ffvo convert` and `ffvo defaults` store a model's defaults in its blob.
 #pragma once
 #include <string>
 
 #include "args.h"
 #include "ffvo/model/run_defaults.h"
+#include "ffvo/model/run_settings.h"
 
 namespace ffvo::cli {
 
-// Built-in values for a blob without run defaults (the full-size pi3's settings).
-constexpr int kBuiltinWidth = 518;
-constexpr int kBuiltinChunk = 120;
-constexpr int kBuiltinOverlap = 60;
-constexpr double kBuiltinConf = 0.1;
-
-template <typename T>
-struct Chosen {
-  T value{};
-  std::string from;  // "--width", "the model", "built-in default"
-};
-
-struct RunSettings {
-  Chosen<int> width, chunk, overlap;
-  Chosen<double> conf;
-  // "width 224 (from the model), chunk 24 (from the model), ..."
-  std::string describe() const;
-};
+using model::kBuiltinChunk;
+using model::kBuiltinConf;
+using model::kBuiltinOverlap;
+using model::kBuiltinWidth;
 
 // Declares --width, --chunk, --overlap, --conf with an empty default (so that a given flag can
 // be told from an absent one) and help that names the fallbacks.
 void declare_run_setting_flags(Args& a);
-// Flags win, then the blob's defaults, then the built-ins.
-RunSettings resolve_run_settings(const Args& a, const model::RunDefaults& from_model);
+// The flags that were given, named "--width" etc. in messages.
+model::RunSettingsRequest run_settings_request(const Args& a);
 
 // --native-width, --default-chunk, --default-overlap, --default-conf.
 void declare_run_default_flags(Args& a);

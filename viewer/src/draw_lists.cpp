@@ -4,8 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "ffvo/model/font5x7.h"
 #include "ffvo/viewer/framing.h"
-#include "font5x7.h"
 
 namespace ffvo::viewer {
 
@@ -130,8 +130,8 @@ class TextWriter {
   // Returns the width in pixels.
   double write(double x, double y_top, const std::string& text, std::array<uint8_t, 3> col) {
     for (size_t k = 0; k < text.size(); ++k) {
-      const uint8_t* g = glyph5x7(text[k]);
-      if (!g) g = glyph5x7('?') ? glyph5x7('?') : glyph5x7(' ');
+      const uint8_t* g = model::glyph5x7(text[k]);
+      if (!g) g = model::glyph5x7('?') ? model::glyph5x7('?') : model::glyph5x7(' ');
       for (int row = 0; row < 7; ++row)
         for (int colm = 0; colm < 5; ++colm)
           if (g && (g[row] >> (4 - colm)) & 1) {

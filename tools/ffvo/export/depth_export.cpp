@@ -9,11 +9,11 @@
 #include <cstring>
 #include <vector>
 
+#include "ffvo/model/image_io.h"
 #include "ffvo/postopt/chunk_store.h"
 #include "ffvo/runtime/atomic_file.h"
 #include "ffvo/runtime/error.h"
 #include "ffvo/runtime/json.h"
-#include "ffvo/synth/png_io.h"  // the product's 16-bit PNG encoder (one PNG module: issue 17)
 #include "run_export.h"
 
 namespace ffvo::exporter {
@@ -124,7 +124,7 @@ DepthExportSummary write_depth_export(const std::string& run_dir, const std::str
           valid += depth[p] > 0;
         }
         if (rf.metric)
-          write_file_atomic(tmp + "/" + frame_file(f, ".png"), synth::encode_png16(w, h, mm.data()));
+          model::write_png_grey16(tmp + "/" + frame_file(f, ".png"), w, h, mm.data());
         else
           write_file_atomic(tmp + "/" + frame_file(f, ".pfm"), encode_pfm(w, h, depth.data()));
         write_file_atomic(tmp + "/" + frame_file(f, "_conf.pfm"), encode_pfm(w, h, conf.data()));

@@ -6,6 +6,7 @@
 
 #include "args.h"
 #include "command.h"
+#include "ffvo/pipeline/backend.h"
 #include "ffvo/postopt/chunk_store.h"
 #include "ffvo/postopt/metrics.h"
 #include "ffvo/postopt/post_optimizer.h"
@@ -49,23 +50,10 @@ int cmd_postopt(int argc, char** argv) {
   });
   auto t0 = std::chrono::steady_clock::now();
   ChunkStore store = ChunkStore::open(dir);
-  std::vector<const ChunkEntry*> seq = store.entries_of(ChunkKind::kSequential);
-  if (seq.empty()) throw file_error(dir + "/manifest.json", "lists no sequential chunks");
-  for (size_t k = 0; k < seq.size(); ++k)
-    if (seq[k]->id != int64_t(k))
-      throw file_error(dir + "/manifest.json", "sequential chunk " + std::to_string(k) + " is missing (ids must be 0.." +
-                                                   std::to_string(seq.size() - 1) + ")");
-  // Loop chunks are looked up by the exact frames the back end asks for.
-  LoopRunner stored_loops = [&](const std::vector<int64_t>& frames) -> std::optional<ChunkData> {
-    for (const ChunkEntry* e : store.entries_of(ChunkKind::kLoop))
-      if (e->frames == frames) return store.read(*e);
-    return std::nullopt;
-  };
-  PostOptimizer po(opt, [&](int64_t id) { return store.read(ChunkKind::kSequential, id); }, stored_loops);
   // Odometry poses are written as they become final (nothing accumulates in memory).
   make_dirs(out);
   AtomicFile odo_file(out + "/odometry_kitti.txt");
-  po.on_final_frames([&](const std::vector<int64_t>&, const std::vector<Eigen::Isometry3d>& poses) {
+  auto write_odometry = [&](const std::vector<int64_t>&, const std::vector<Eigen::Isometry3d>& poses) {
     char buf[512];
     for (const auto& p : poses) {
       const Eigen::Matrix4d& m = p.matrix();
@@ -73,19 +61,20 @@ int cmd_postopt(int argc, char** argv) {
                             m(0, 1), m(0, 2), m(0, 3), m(1, 0), m(1, 1), m(1, 2), m(1, 3), m(2, 0), m(2, 1), m(2, 2), m(2, 3));
       odo_file.write(buf, size_t(n));
     }
-  });
-  for (const ChunkEntry* e : seq) {
-    po.add_chunk(store.read(*e));
-    if (!a.has("quiet") && (e->id % 10 == 0 || e->id + 1 == int64_t(seq.size())))
-      std::fprintf(stderr, "chunk %lld/%zu aligned\n", (long long)e->id + 1, seq.size());
-  }
-  const PostoptReport& rep = po.finish();
+  };
+  auto progress = [&](size_t done, size_t total) {
+    if (!a.has("quiet") && ((done - 1) % 10 == 0 || done == total))
+      std::fprintf(stderr, "chunk %zu/%zu aligned\n", done, total);
+  };
+  // Loops only from the loop chunks the run stored (no network here).
+  const PipelineResult res = run_backend(store, opt, stored_loop_runner(store), write_odometry, progress);
+  const PostoptReport& rep = res.details;
   for (const auto& b : rep.bad_chunks)
     std::fprintf(stderr, "postopt: bad chunk %lld: %s\n", (long long)b.id, b.reason.c_str());
-  Trajectory poses = po.frame_poses();
-  Trajectory odo = po.odometry_poses();
+  const Trajectory& poses = res.poses;
+  const Trajectory& odo = res.odometry;
   odo_file.commit();  // finish() emitted the last chunk's frames
-  write_postopt_outputs(out, poses, rep, &po.chunk_to_world());
+  write_postopt_outputs(out, poses, rep, &res.chunk_to_world);
   double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   size_t accepted = 0;
   for (const auto& l : rep.loops) accepted += l.verdict == "accepted";

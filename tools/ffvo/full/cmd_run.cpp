@@ -9,23 +9,25 @@
 #include <cmath>
 #include <cstdio>
 #include <optional>
+#include <thread>
 
 #include "args.h"
 #include "command.h"
 #include "ffvo/map/cloud_io.h"
-#include "ffvo/postopt/chunk_schedule.h"
+#include "ffvo/model/model.h"
+#include "ffvo/pipeline/frame_source.h"
+#include "ffvo/pipeline/pipeline.h"
+#include "ffvo/postopt/chunk_store.h"
 #include "ffvo/postopt/metrics.h"
 #include "ffvo/postopt/postopt_config.h"
 #include "ffvo/runtime/atomic_file.h"
 #include "ffvo/runtime/cpu.h"
 #include "ffvo/runtime/error.h"
 #include "ffvo/runtime/json.h"
-#include "frame_source.h"
-#include "progress.h"
-#include "run_backend.h"
 #include "depth_export.h"
+#include "progress.h"
 #include "run_export.h"
-#include "run_infer.h"
+#include "run_outputs.h"
 #include "run_settings.h"
 
 namespace ffvo::cli {
@@ -36,12 +38,16 @@ const char* kUsage =
     "INPUT is an image folder (natural sort), a KITTI sequence folder (image_2/ or image_0/), a TUM\n"
     "folder (rgb.txt) or a video file (mp4, avi, mkv, mov, webm). DIR receives poses_kitti.txt,\n"
     "poses_tum.txt, map.ply, map_topdown.png, chunks/, postopt.json, metrics.json (with --gt),\n"
-    "intrinsics.json, run_frames.json, manifest.json, sparse/0 with --colmap, depth/ with --depth.\n\n"
+    "intrinsics.json, run_frames.json, manifest.json, sparse/0 with --colmap, depth/ with --depth.\n"
+    "With --online the frames go through ffvo::Pipeline as a live feed would (the frame count is\n"
+    "not told to it) and stdout gets one JSON line per completed chunk: its frames, their poses\n"
+    "(KITTI rows, before loop closure) and the latency from its last frame in to its poses out.\n\n"
     "examples:\n"
     "  ffvo run drive.mp4 --model models/ffvo_small_int8.ffvo --out out/drive --stride 3\n"
     "  ffvo run seq/ --model m.ffvo --out out/seq --gt seq/poses.txt\n"
     "  ffvo run frames/ --model m.ffvo --out out/run --resume   (after an interruption)\n"
-    "  ffvo run seq/ --model m.ffvo --out out/seq --camera-height 1.65 --colmap   (metric, COLMAP)";
+    "  ffvo run seq/ --model m.ffvo --out out/seq --camera-height 1.65 --colmap   (metric, COLMAP)\n"
+    "  ffvo run drive.mp4 --model m.ffvo --out out/live --online --realtime 10   (a 10 Hz live feed)";
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
@@ -53,40 +59,34 @@ double peak_rss_mib() {
 }
 
 PoseHead parse_pose_head(const std::string& s) {
-  if (s == "ffvo") return PoseHead::Ffvo;
-  if (s == "pi3") return PoseHead::Pi3;
+  if (s == "ffvo") return PoseHead::kFfvo;
+  if (s == "pi3") return PoseHead::kPi3;
   throw Error("--pose-head: '" + s + "' is not ffvo or pi3");
 }
 
-// The network re-run on loop frames: loop chunks are stored like the sequential ones, so a
-// resumed run or `ffvo postopt` finds them instead of recomputing.
-postopt::LoopRunner make_loop_runner(FrameSource& src, model::Model& net, postopt::ChunkStore& store,
-                                     const InferOptions& opts) {
-  return [&src, &net, &store, opts](const std::vector<int64_t>& frames) -> std::optional<postopt::ChunkData> {
-    for (const auto* e : store.entries_of(postopt::ChunkKind::kLoop))
-      if (e->frames == frames) return store.read(*e, postopt::kChunkAll);
-    int64_t id = int64_t(store.entries_of(postopt::ChunkKind::kLoop).size());
-    // Loop frames are not contiguous: load them one span at a time, then run them together.
-    LoadedChunk all;
-    model::Size2 original;
-    for (int64_t f : frames) {
-      ChunkSpan one{id, f, f + 1};
-      LoadedChunk c = load_chunk(src, one, opts.input_width, net.requirements(), &original);
-      all.size = c.size;
-      all.original = c.original;
-      all.chw.insert(all.chw.end(), c.chw.begin(), c.chw.end());
-      all.resized.push_back(std::move(c.resized[0]));
-    }
-    model::ChunkOutput out = net.run(all.chw.data(), int(frames.size()), all.size.height, all.size.width);
-    // A span as long as the frame list (to_chunk_data checks the pose count against it); the
-    // frames themselves are the loop's, not contiguous.
-    ChunkSpan span{id, 0, int64_t(frames.size())};
-    postopt::ChunkData d = to_chunk_data(out, span, all, opts);
-    d.kind = postopt::ChunkKind::kLoop;
-    d.frames = frames;
-    store.put(d);
-    return d;
-  };
+// One JSON line per completed chunk (--online): the frames, their odometry poses as KITTI rows.
+std::string chunk_line(const ChunkResult& r) {
+  Json j = Json::object();
+  j["chunk"] = (long long)r.chunk;
+  j["begin"] = (long long)r.begin;
+  j["end"] = (long long)r.end;
+  j["resumed"] = r.resumed;
+  j["final_frames"] = (long long)r.final_frames;
+  Json poses = Json::array();
+  for (const auto& p : r.poses) {
+    Json row = Json::array();
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k < 4; ++k) row.push_back(p.matrix()(i, k));
+    poses.push_back(row);
+  }
+  j["poses"] = poses;
+  j["inlier_fraction"] = r.inlier_fraction;
+  j["rel_rmse"] = r.rel_rmse;
+  j["flagged"] = r.flagged;
+  if (r.flagged) j["flag_reason"] = r.flag_reason;
+  j["network_s"] = r.network_s;
+  j["latency_s"] = r.latency_s;
+  return j.dump();
 }
 
 // Image names for the exports: relative to the input folder, as the input files are named;
@@ -140,6 +140,8 @@ int cmd_run(int argc, char** argv) {
       .flag("no-loops", "skip loop detection and closure")
       .flag("no-map", "skip map fusion and rendering")
       .flag("resume", "keep the committed chunks of an interrupted run in --out")
+      .flag("online", "feed the frames as a live stream; one JSON line per completed chunk on stdout")
+      .option("realtime", "0", "with --online: pace the frames at this many per second (0: as fast as they are read)")
       .flag("json", "print a JSON summary on stdout")
       .flag("quiet", "no progress or info messages")
       .flag("verbose", "debug messages");
@@ -193,50 +195,29 @@ int cmd_run(int argc, char** argv) {
   if (!a.str("intrinsics").empty())
     given_k = exporter::parse_intrinsics(a.str("intrinsics"), frames.input_width, frames.input_height);
 
-  auto t = Clock::now();
-  model::ModelOptions mo;
-  mo.threads = a.i("threads");
-  model::Model net(model_path, mo);
-  timings["load_model_s"] = since(t);
-  log_info("model: %s (%s pose decoder, ISA %s)", model_path.c_str(), net.has_pose_decoder() ? "FFVO" : "no",
-           isa_name(active_isa()));
-  // Flags win, then the settings the model was trained for (blob metadata), then the built-ins.
-  const RunSettings rs = resolve_run_settings(a, model::read_run_defaults(net.weights().blob()));
-  log_info("settings: %s", rs.describe().c_str());
-
-  InferOptions io;
-  io.input_width = rs.width.value;
-  io.pose_head = parse_pose_head(a.str("pose-head"));
+  const bool online = a.has("online");
+  const double realtime = a.f("realtime");
+  if (online && a.has("json")) throw Error("--online and --json both write stdout; choose one");
+  if (online && a.has("resume")) throw Error("--online cannot --resume (a live feed does not replay); run without it");
+  if (!(realtime >= 0) || !std::isfinite(realtime)) throw Error("--realtime: '" + a.str("realtime") + "' is not a rate");
+  if (realtime > 0 && !online) throw Error("--realtime needs --online");
   if (a.str("pose-units") != "points" && a.str("pose-units") != "scene")
     throw Error("--pose-units: '" + a.str("pose-units") + "' is not points or scene");
-  io.ffvo_in_point_units = a.str("pose-units") == "points";
 
-  make_dirs(out);
-  postopt::ChunkRunInfo info;
-  info.n_frames = src->size();
-  info.chunk_size = rs.chunk.value;
-  info.overlap = rs.overlap.value;
-  info.source = src->description();
+  PipelineOptions po;
+  po.model_path = model_path;
+  po.threads = a.i("threads");
+  po.settings = run_settings_request(a);
+  po.pose_head = parse_pose_head(a.str("pose-head"));
+  po.pose_in_point_units = a.str("pose-units") == "points";
+  po.work_dir = out + "/chunks";
+  po.expected_frames = online ? 0 : src->size();
+  po.resume = a.has("resume");
+  po.source_description = src->description();
   // The pose head and units are part of what a chunk holds: a --resume with others is refused
   // (the store compares this text) instead of mixing two kinds of chunks.
-  info.model = model_path + " [pose head " + a.str("pose-head") + ", units " + a.str("pose-units") + "]";
-  auto spans = plan_chunks(info.n_frames, info.chunk_size, info.overlap);
-  remove_stale_temporaries(out);  // outputs a killed run was writing (poses, map, manifest)
-  postopt::ChunkStore store = postopt::ChunkStore::create(out + "/chunks", info, a.has("resume"));
-
-  InferStats st;
-  t = Clock::now();
-  if (!infer_chunks(*src, net, store, spans, io, &st)) {
-    log_info("interrupted: %lld chunk(s) committed in %s/chunks; run again with --resume",
-             (long long)store.entries_of(postopt::ChunkKind::kSequential).size(), out.c_str());
-    return kExitInterrupted;
-  }
-  timings["inference_s"] = since(t);
-  log_info("inference: %lld chunk(s) run, %lld resumed, %.1f s", (long long)st.chunks_run,
-           (long long)st.chunks_skipped, since(t));
-
-  t = Clock::now();
-  postopt::PostoptOptions po = postopt::postopt_options_from([&](const std::string& n) -> std::string {
+  po.model_description = model_path + " [pose head " + a.str("pose-head") + ", units " + a.str("pose-units") + "]";
+  po.postopt = postopt::postopt_options_from([&](const std::string& n) -> std::string {
     for (const postopt::FlagSpec& f : postopt::postopt_flags())
       if (n == f.name) {
         if (std::string(f.name).rfind("loop-", 0) != 0) return f.def;  // not a run option: default
@@ -244,10 +225,73 @@ int cmd_run(int argc, char** argv) {
       }
     return "";
   });
-  po.loops = !a.has("no-loops");
-  BackendResult be = run_postopt(store, po, po.loops ? make_loop_runner(*src, net, store, io) : nullptr);
-  timings["postopt_s"] = since(t);
-  for (size_t i = 0; i < be.poses.size(); ++i) be.poses.timestamps.push_back(src->timestamp(int64_t(i)));
+  po.postopt.loops = !a.has("no-loops");
+  po.voxel = a.f("voxel");
+  po.edge_filter = !a.has("no-edge-filter");
+
+  make_dirs(out);
+  remove_stale_temporaries(out);  // outputs a killed run was writing (poses, map, manifest)
+  auto t = Clock::now();
+  Pipeline pipe(po);
+  timings["load_model_s"] = since(t);
+  model::Model& net = pipe.model();
+  log_info("model: %s (%s pose decoder, ISA %s)", model_path.c_str(), net.has_pose_decoder() ? "FFVO" : "no",
+           isa_name(active_isa()));
+  // Flags win, then the settings the model was trained for (blob metadata), then the built-ins.
+  const model::RunSettings& rs = pipe.settings();
+  log_info("settings: %s", rs.describe().c_str());
+  if (online) pipe.on_chunk([](const ChunkResult& r) {
+    std::printf("%s\n", chunk_line(r).c_str());
+    std::fflush(stdout);
+  });
+
+  // Every frame through the pipeline; chunks run on its worker thread as their windows fill.
+  t = Clock::now();
+  {
+    Progress progress("inference", src->size());
+    for (int64_t i = 0; i < src->size(); ++i) {
+      if (interrupted()) {
+        log_info("interrupted: %lld chunk(s) committed in %s/chunks; run again with --resume",
+                 (long long)pipe.stats().chunks_run + pipe.stats().chunks_resumed, out.c_str());
+        return kExitInterrupted;  // the pipeline stops after the chunk the network is running
+      }
+      if (realtime > 0) std::this_thread::sleep_until(t + std::chrono::duration<double>(double(i) / realtime));
+      model::RgbImage img = src->read(i);
+      FrameView v;
+      v.data = img.rgb.data();
+      v.width = img.width;
+      v.height = img.height;
+      pipe.push(v, src->timestamp(i), src->frame_name(i));
+      progress.update(i + 1);
+    }
+    progress.finish();
+  }
+  timings["frames_s"] = since(t);
+  t = Clock::now();
+  const PipelineResult& res = pipe.finish();  // the tail chunk, loops, pose graph
+  timings["finish_s"] = since(t);
+  const PipelineStats st = pipe.stats();
+  timings["inference_s"] = st.network_s;
+  timings["postopt_s"] = res.details.seconds_align + res.details.seconds_loops + res.details.seconds_graph;
+  log_info("inference: %lld chunk(s) run, %lld resumed, network %.1f s", (long long)st.chunks_run,
+           (long long)st.chunks_resumed, st.network_s);
+  const postopt::ChunkStore& store = pipe.store();
+  // Copies: the metric scale below rescales them.
+  struct {
+    postopt::Trajectory poses;
+    std::vector<postopt::Sim3> chunk_to_world;
+    const Json& report;
+  } be{res.poses, res.chunk_to_world, res.report};
+  if (online) {
+    Json done = Json::object();
+    done["finished"] = true;
+    done["frames"] = (long long)st.frames_pushed;
+    done["chunks"] = (long long)res.chunk_to_world.size();
+    done["seconds"] = since(t_start);
+    done["frames_per_s"] = double(st.frames_pushed) / std::max(1e-9, since(t_start) - timings.get_number("load_model_s"));
+    std::printf("%s\n", done.dump().c_str());
+    std::fflush(stdout);
+  }
 
   // Intrinsics (and the camera height) from the stored point maps, then the metric scale.
   t = Clock::now();
@@ -293,7 +337,7 @@ int cmd_run(int argc, char** argv) {
 
   Json summary = Json::object();
   summary["frames"] = (long long)src->size();
-  summary["chunks"] = (unsigned long long)spans.size();
+  summary["chunks"] = (unsigned long long)res.chunk_to_world.size();
   postopt::Sim3 to_gt;
   if (gt) {
     Json m = trajectory_metrics(be.poses, *gt);
@@ -306,10 +350,7 @@ int cmd_run(int argc, char** argv) {
 
   if (!a.has("no-map")) {
     t = Clock::now();
-    map::FilterOptions filter;
-    filter.conf_threshold = float(rs.conf.value);
-    filter.edge_filter = !a.has("no-edge-filter");
-    FusionResult fr = fuse_map(store, be.chunk_to_world, a.f("voxel"), filter);
+    FusedMap fr = pipe.fuse_map();  // the model's confidence threshold, --voxel, the edge filter
     map::write_cloud(out + "/map.ply", fr.cloud);
     timings["fusion_s"] = since(t);
     t = Clock::now();
@@ -333,9 +374,10 @@ int cmd_run(int argc, char** argv) {
   manifest["isa"] = isa_name(active_isa());
   manifest["cpu"] = cpu_features().brand;
   manifest["threads"] = a.i("threads");
-  manifest["network_input"] = std::to_string(st.input_size.width) + "x" + std::to_string(st.input_size.height);
-  manifest["chunk_size"] = info.chunk_size;
-  manifest["overlap"] = info.overlap;
+  manifest["network_input"] = std::to_string(st.network_width) + "x" + std::to_string(st.network_height);
+  manifest["chunk_size"] = rs.chunk.value;
+  manifest["overlap"] = rs.overlap.value;
+  manifest["online"] = online;
   manifest["conf"] = rs.conf.value;
   Json from = Json::object();  // where each setting came from: a flag, the model, a built-in
   from["width"] = rs.width.from;
@@ -345,7 +387,7 @@ int cmd_run(int argc, char** argv) {
   manifest["settings_from"] = from;
   manifest["pose_head"] = a.str("pose-head");
   manifest["pose_units"] = a.str("pose-units");
-  manifest["resumed_chunks"] = (long long)st.chunks_skipped;
+  manifest["resumed_chunks"] = (long long)st.chunks_resumed;
   manifest["units"] = frames.metric ? "metres" : "arbitrary";
   manifest["intrinsics"] = exporter::run_intrinsics_json(ri).at("camera");
   if (ri.used.width > 0) manifest["intrinsics"]["source"] = ri.given ? "given" : "estimated";

@@ -9,10 +9,10 @@
 #include <string>
 #include <system_error>
 
+#include "ffvo/model/image_io.h"
 #include "ffvo/runtime/atomic_file.h"
 #include "ffvo/runtime/error.h"
 #include "ffvo/synth/city.h"
-#include "ffvo/synth/png_io.h"
 #include "ffvo/synth/revisits.h"
 #include "ffvo/synth/scene_renderer.h"
 #include "ffvo/synth/trajectory.h"
@@ -69,9 +69,11 @@ void write_frame(const std::string& dir, int k, const FrameImage& f, double max_
     depth[i] = (z > 0.0f && z <= max_depth) ? uint16_t(std::min(65535L, std::lround(double(z) * 256.0))) : 0;
   }
   const std::string name = frame_name(k);
-  write_file_atomic(dir + "/image_2/" + name, encode_png8(f.width, f.height, 3, f.rgb.data()));
-  write_file_atomic(dir + "/depth/" + name, encode_png16(f.width, f.height, depth.data()));
-  write_file_atomic(dir + "/sky/" + name, encode_png8(f.width, f.height, 1, sky.data()));
+  // Fast compression: frames are written as fast as they render.
+  using model::PngCompression;
+  model::write_png_rgb8(dir + "/image_2/" + name, f.width, f.height, f.rgb.data(), PngCompression::Fast);
+  model::write_png_grey16(dir + "/depth/" + name, f.width, f.height, depth.data(), PngCompression::Fast);
+  model::write_png_grey8(dir + "/sky/" + name, f.width, f.height, sky.data(), PngCompression::Fast);
 }
 
 std::string fmt(const char* f, double v) {

@@ -94,6 +94,9 @@ class ChunkStore {
   // Writes the chunk file atomically, then re-writes the manifest listing it. Replaces an entry
   // with the same kind and id. Validates the data first.
   void put(const ChunkData& chunk, PointStorage storage = PointStorage::kF16);
+  // A store opened while the frames still come in (ffvo::Pipeline online) records the frames
+  // seen so far; this re-writes the manifest with the new count (at least every listed frame).
+  void set_frame_count(int64_t n);
   // Loads and checksum-verifies the requested sections of a listed chunk.
   ChunkData read(const ChunkEntry& entry, unsigned parts = kChunkAll) const;
   ChunkData read(ChunkKind kind, int64_t id, unsigned parts = kChunkAll) const;

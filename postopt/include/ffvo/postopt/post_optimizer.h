@@ -75,6 +75,8 @@ class PostOptimizer {
   Trajectory frame_poses() const;                 // frames 0..n-1, camera-to-world
   Trajectory odometry_poses() const;              // the same from the chained alignments only
   const std::vector<Sim3>& chunk_to_world() const { return nodes_; }
+  // Per chunk added so far, from the chained alignments (what chunk_to_world() starts from).
+  const std::vector<Sim3>& odometry_chunk_to_world() const { return odom_; }
   const PostoptReport& report() const { return report_; }
 
  private:

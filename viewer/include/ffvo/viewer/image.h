@@ -1,18 +1,12 @@
-// An 8-bit RGB image, top row first, and PNG files (libpng, written through ffvo::AtomicFile).
+// The viewer's images are the product's 8-bit RGB images (top row first), read and written by
+// its one PNG module (ffvo/model/image_io.h, library ffvo_image_io: libpng, atomic writes).
 #pragma once
-#include <cstdint>
-#include <string>
-#include <vector>
+#include "ffvo/model/image_io.h"
 
 namespace ffvo::viewer {
 
-struct Image {
-  int width = 0, height = 0;
-  std::vector<uint8_t> rgb;  // width * height * 3
-  const uint8_t* pixel(int x, int y) const { return rgb.data() + (size_t(y) * width + x) * 3; }
-};
-
-void write_png(const std::string& path, const Image& img);
-Image read_png(const std::string& path);  // 8-bit RGB or RGBA (alpha dropped)
+using Image = model::RgbImage;
+using model::read_png;  // any PNG as 8-bit RGB (alpha dropped); not a PNG: an error naming it
+using model::write_png;
 
 }  // namespace ffvo::viewer

@@ -11,9 +11,9 @@
 #include <deque>
 
 #include "ffvo/runtime/error.h"
-#include "frame_source.h"
+#include "ffvo/pipeline/frame_source.h"
 
-namespace ffvo::cli {
+namespace ffvo {
 namespace {
 
 class VideoSource : public FrameSource {
@@ -123,4 +123,4 @@ std::unique_ptr<FrameSource> open_video_source(const std::string& path, const Fr
   return std::make_unique<VideoSource>(path, sel);
 }
 
-}  // namespace ffvo::cli
+}  // namespace ffvo

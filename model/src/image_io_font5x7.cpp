@@ -1,6 +1,7 @@
-#include "font5x7.h"
+// The 5x7 glyph table (model/include/ffvo/model/font5x7.h).
+#include "ffvo/model/font5x7.h"
 
-namespace ffvo::viewer {
+namespace ffvo::model {
 
 namespace {
 
@@ -71,4 +72,4 @@ const uint8_t* glyph5x7(char c) {
   return nullptr;
 }
 
-}  // namespace ffvo::viewer
+}  // namespace ffvo::model

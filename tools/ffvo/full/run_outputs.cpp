@@ -1,97 +1,12 @@
-#include "run_backend.h"
+#include "run_outputs.h"
 
-#include <algorithm>
-#include <cmath>
-
-#include "ffvo/map/voxel_map.h"
 #include "ffvo/postopt/metrics.h"
 #include "ffvo/runtime/error.h"
 #include "ffvo/viewer/camera.h"
 #include "ffvo/viewer/image.h"
 #include "ffvo/viewer/offscreen.h"
-#include "progress.h"
 
 namespace ffvo::cli {
-
-using postopt::ChunkData;
-using postopt::ChunkKind;
-
-BackendResult run_postopt(const postopt::ChunkStore& store, const postopt::PostoptOptions& opt,
-                          postopt::LoopRunner runner) {
-  postopt::PostoptOptions o = opt;
-  if (!runner) o.loops = false;
-  auto loader = [&store](int64_t id) { return store.read(ChunkKind::kSequential, id, postopt::kChunkAll); };
-  postopt::PostOptimizer po(o, loader, runner);
-  auto seq = store.entries_of(ChunkKind::kSequential);
-  if (seq.empty()) throw Error(store.dir() + ": no committed chunks to optimize");
-  for (size_t k = 0; k < seq.size(); ++k) {
-    if (seq[k]->id != int64_t(k))
-      throw Error(store.dir() + ": chunk " + std::to_string(k) + " is missing (found chunk " +
-                  std::to_string(seq[k]->id) + "); re-run with --resume to compute it");
-    po.add_chunk(store.read(*seq[k], postopt::kChunkAll));
-  }
-  BackendResult r;
-  r.report = po.finish().to_json();
-  r.poses = po.frame_poses();
-  r.chunk_to_world = po.chunk_to_world();
-  if (int64_t(r.poses.size()) != store.info().n_frames)
-    throw Error(store.dir() + ": chunks cover " + std::to_string(r.poses.size()) + " of " +
-                std::to_string(store.info().n_frames) + " frames");
-  return r;
-}
-
-namespace {
-double median_depth(const ChunkData& c) {
-  std::vector<float> z;
-  for (size_t i = 2; i < c.points.size(); i += 3 * 7)
-    if (std::isfinite(c.points[i]) && c.points[i] > 0) z.push_back(c.points[i]);
-  if (z.empty()) return 1.0;
-  std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
-  return z[z.size() / 2];
-}
-}  // namespace
-
-FusionResult fuse_map(const postopt::ChunkStore& store, const std::vector<postopt::Sim3>& chunk_to_world,
-                      double voxel, const map::FilterOptions& filter) {
-  auto seq = store.entries_of(ChunkKind::kSequential);
-  if (seq.size() != chunk_to_world.size())
-    throw Error(store.dir() + ": " + std::to_string(seq.size()) + " chunks but " +
-                std::to_string(chunk_to_world.size()) + " chunk transforms");
-  FusionResult res;
-  std::unique_ptr<map::VoxelMap> vm;
-  Progress progress("fusion", int64_t(seq.size()));
-  for (size_t k = 0; k < seq.size(); ++k) {
-    ChunkData c = store.read(*seq[k], postopt::kChunkAll);
-    if (!vm) {
-      res.voxel = voxel > 0 ? voxel : 0.01 * median_depth(c) * chunk_to_world[0].s;
-      vm = std::make_unique<map::VoxelMap>(res.voxel, filter);
-    }
-    // Frame f is fused from the chunk whose centre is nearest, so overlaps are fused once.
-    auto centre = [&](size_t j) { return 0.5 * double(seq[j]->frames.front() + seq[j]->frames.back()); };
-    const auto& T = chunk_to_world[k];
-    for (size_t f = 0; f < c.n_frames(); ++f) {
-      double fi = double(c.frames[f]);
-      if (k > 0 && std::abs(fi - centre(k - 1)) < std::abs(fi - centre(k))) continue;
-      if (k + 1 < seq.size() && std::abs(fi - centre(k + 1)) < std::abs(fi - centre(k))) continue;
-      map::PointMapView v;
-      v.width = c.width;
-      v.height = c.height;
-      v.frame = int32_t(c.frames[f]);
-      v.local_points = c.points.data() + f * c.pixels() * 3;
-      v.conf_logits = c.conf_logits.data() + f * c.pixels();
-      v.rgb = c.colors.empty() ? nullptr : c.colors.data() + f * c.pixels() * 3;
-      v.cam_to_world = T.matrix() * c.poses[f].matrix();
-      vm->add_frame(v);
-      ++res.frames;
-    }
-    progress.update(int64_t(k + 1));
-  }
-  progress.finish();
-  res.cloud = vm->extract();
-  res.voxels = vm->stats().voxels;
-  res.memory_mib = double(vm->memory_bytes()) / (1024.0 * 1024.0);
-  return res;
-}
 
 postopt::Trajectory select_ground_truth(const postopt::Trajectory& gt, const std::vector<int64_t>& gt_index,
                                         const std::string& gt_path) {

@@ -1,4 +1,4 @@
-#include "frame_source.h"
+#include "ffvo/pipeline/frame_source.h"
 
 #include <dirent.h>
 #include <sys/stat.h>
@@ -13,7 +13,7 @@
 
 #include "ffvo/runtime/error.h"
 
-namespace ffvo::cli {
+namespace ffvo {
 
 bool natural_less(const std::string& a, const std::string& b) {
   size_t i = 0, j = 0;
@@ -185,4 +185,4 @@ std::unique_ptr<FrameSource> open_frame_source(const std::string& path, const Fr
   throw file_error(path, "not a folder of frames or a video file (mp4, avi, mkv, mov, webm)");
 }
 
-}  // namespace ffvo::cli
+}  // namespace ffvo

@@ -1,11 +1,11 @@
 // The runtime-only (vehicle) build has no OpenCV: video input is refused with the reason.
 
 #include "ffvo/runtime/error.h"
-#include "frame_source.h"
+#include "ffvo/pipeline/frame_source.h"
 
-namespace ffvo::cli {
+namespace ffvo {
 std::unique_ptr<FrameSource> open_video_source(const std::string& path, const FrameSelection&) {
   throw file_error(path, "video input needs the full build (OpenCV); extract frames to a folder");
 }
-}  // namespace ffvo::cli
+}  // namespace ffvo
 

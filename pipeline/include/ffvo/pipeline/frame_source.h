@@ -9,7 +9,7 @@
 
 #include "ffvo/model/image_io.h"
 
-namespace ffvo::cli {
+namespace ffvo {
 
 struct FrameSelection {
   int64_t start = 0;  // first source frame (before the stride)
@@ -49,4 +49,4 @@ std::vector<int64_t> select_frames(int64_t n, const FrameSelection& sel, const s
 std::unique_ptr<FrameSource> open_video_source(const std::string& path, const FrameSelection& sel);
 bool is_video_path(const std::string& path);
 
-}  // namespace ffvo::cli
+}  // namespace ffvo
