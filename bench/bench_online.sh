@@ -19,8 +19,8 @@ rate() { python3 -c "import json,sys; print(json.loads(open(sys.argv[1]).read().
 
 echo "CPU: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores; $(date -u +%F)"
 echo
-echo "| configuration | frames | chunks | sustained frames/s | network s / chunk (median) | latency median s | latency max s |"
-echo "|---|---|---|---|---|---|---|"
+echo "| configuration | frames | chunks | sustained frames/s | network s / chunk (median) | store + align s / chunk (median) | latency median s | latency max s |"
+echo "|---|---|---|---|---|---|---|---|"
 
 one() {  # label seq model extra-args...
   local label=$1 seq=$2 model=$3

@@ -177,16 +177,20 @@ struct Pipeline::Impl {
     if (!committed) {
       d = run_chunk(*net, j.frames, ids, postopt::ChunkKind::kSequential, j.id, opt.pose_head, opt.pose_in_point_units,
                     &r.network_s);
+      const auto t_store = Clock::now();
       std::lock_guard<std::mutex> l(data_mu);
       if (online && j.end > store->info().n_frames) store->set_frame_count(j.end);
       store->put(d);
       // The back end sees the chunk as stored (points in f16), so a resumed run and `ffvo
       // postopt` on the folder give bitwise the poses of this one.
       d = store->read(postopt::ChunkKind::kSequential, j.id, postopt::kChunkAll);
+      r.store_s = seconds_since(t_store);
     }
     {
       std::lock_guard<std::mutex> l(data_mu);
+      const auto t_align = Clock::now();
       po->add_chunk(d);
+      r.align_s = seconds_since(t_align);
       const postopt::Sim3& S = po->odometry_chunk_to_world().back();
       if (traj.size() < size_t(j.end)) traj.resize(size_t(j.end));
       for (size_t s = 0; s < ids.size(); ++s) {

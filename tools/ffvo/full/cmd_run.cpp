@@ -85,6 +85,8 @@ std::string chunk_line(const ChunkResult& r) {
   j["flagged"] = r.flagged;
   if (r.flagged) j["flag_reason"] = r.flag_reason;
   j["network_s"] = r.network_s;
+  j["store_s"] = r.store_s;
+  j["align_s"] = r.align_s;
   j["latency_s"] = r.latency_s;
   return j.dump();
 }

@@ -216,7 +216,7 @@ void bind_pipeline(py::module_& m) {
              return out;
            },
            "The chunks completed since the last poll, in order, as dicts (chunk, begin, end, frames,\n"
-           "poses (N, 4, 4), final_frames, inlier_fraction, rel_rmse, flagged, flag_reason, network_s,\n"
+           "poses (N, 4, 4), final_frames, inlier_fraction, rel_rmse, flagged, flag_reason, network_s, store_s, align_s,\n"
            "latency_s, resumed).")
       .def("on_chunk", &PyPipeline::set_callback, py::arg("callback"),
            "callback(chunk_dict) for each completed chunk, or None. It runs on the pipeline's worker\n"

@@ -20,6 +20,8 @@ py::dict chunk_dict(const ChunkResult& r) {
   d["flagged"] = r.flagged;
   d["flag_reason"] = r.flag_reason;
   d["network_s"] = r.network_s;
+  d["store_s"] = r.store_s;
+  d["align_s"] = r.align_s;
   d["latency_s"] = r.latency_s;
   return d;
 }

@@ -108,6 +108,8 @@ struct ChunkResult {
   bool flagged = false;                  // looks wrong (postopt's bad-chunk rule); reason says why
   std::string flag_reason;
   double network_s = 0;                  // the network's time for this chunk
+  double store_s = 0;                    // committing it to disk and reading it back as stored
+  double align_s = 0;                    // its Sim(3) alignment to the previous chunk
   // From the push() of the chunk's last frame (finish() for the tail) to this report.
   double latency_s = 0;
 };
