@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "ffvo/runtime/error.h"
+#include "ffvo/viewer/palette.h"
 
 namespace ffvo::viewer {
 
@@ -42,6 +43,10 @@ ColourRange colour_range(const Scene& s, ColourMode mode) {
   switch (mode) {
     case ColourMode::kRgb:
     case ColourMode::kMono:
+      break;
+    case ColourMode::kChunk:
+      if (s.points.count && !s.points.chunk)
+        throw Error("colour by chunk: the points carry no chunk index");
       break;
     case ColourMode::kHeight:
       r.lo = height_percentile(s, 0.01);
@@ -84,6 +89,8 @@ std::array<uint8_t, 3> point_colour(const Scene& s, ColourMode mode, const Colou
       return ramp_colour(double(p.frame[i]) / r.hi);
     case ColourMode::kMono:
       return {{200, 200, 200}};
+    case ColourMode::kChunk:
+      return palette_colour(size_t(std::max(0, p.chunk[i])));
   }
   return {{0, 0, 0}};
 }

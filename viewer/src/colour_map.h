@@ -1,4 +1,4 @@
-// Per-point colours for the four colour modes, computed on the CPU so the GPU needs only
+// Per-point colours for the colour modes, computed on the CPU so the GPU needs only
 // position + RGBA8 per point.
 #pragma once
 #include <array>

@@ -79,6 +79,9 @@ void build_world_lists(const Scene& s, const Camera& c, const RenderOptions& opt
       line(&out->grid, g + e1 * a1 + e2 * v, g + e1 * b1 + e2 * v, col);
   }
 
+  for (const Segment& g : s.segments) line(&out->segments, g.a, g.b, g.rgb);
+  if (s.image.rgb) append_image_quad(s.image, 256, &out->image);
+
   if (opt.show_trajectories) {
     for (const TrajectoryView& t : s.trajectories)
       for (size_t i = 1; i < t.count; ++i) line(&out->trajectory, pose_at(t, i - 1), pose_at(t, i), t.rgb);
@@ -203,13 +206,33 @@ void build_overlay(const Scene& s, const Camera& c, const RenderOptions& opt,
   }
 
   if (!opt.show_legend) return;
+  double inset_top = c.height;
+  if (s.image.rgb) {
+    inset_top = append_image_inset(s.image, c, std::min(c.width / 4.0, 3.0 * ui * s.image.width), margin,
+                                   &out->ui_triangles);
+    if (!s.image.label.empty())
+      text.write(c.width - margin - s.image.label.size() * 6 * out->text_cell, inset_top - text.line_height(),
+                 s.image.label, s.image.border);
+  }
+  if (!s.notes.empty()) {  // top right, right-aligned, on a dark band; as many as fit above the inset
+    size_t widest = 0, fit = s.notes.size();
+    const size_t room = size_t(std::max(0.0, (inset_top - text.line_height() - 2 * margin) / text.line_height()));
+    fit = std::min(fit, room);
+    for (size_t i = 0; i < fit; ++i) widest = std::max(widest, s.notes[i].text.size());
+    const double w = widest * 6 * out->text_cell, x = c.width - margin - w;
+    if (fit) rect(out, c.height, x - 6 * ui, margin - 6 * ui, c.width - margin + 6 * ui,
+                  margin + fit * text.line_height(), {{0, 0, 0}}, 150);
+    for (size_t i = 0; i < fit; ++i)
+      text.write(c.width - margin - s.notes[i].text.size() * 6 * out->text_cell, margin + i * text.line_height(),
+                 s.notes[i].text, s.notes[i].rgb);
+  }
   double y = margin;
   std::string mode = std::string("COLOUR: ") + colour_mode_name(opt.colour);
   for (char& ch : mode) ch = char(std::toupper(static_cast<unsigned char>(ch)));
   if (opt.show_points && stats.points_total) {
     text.write(margin, y, mode, white);
     y += text.line_height();
-    if (opt.colour != ColourMode::kRgb && opt.colour != ColourMode::kMono) {
+    if (opt.colour != ColourMode::kRgb && opt.colour != ColourMode::kMono && opt.colour != ColourMode::kChunk) {
       const double w = 160.0 * ui, h = 8.0 * ui;
       for (int i = 0; i < 64; ++i)
         rect(out, c.height, margin + w * i / 64, y, margin + w * (i + 1) / 64, y + h, ramp_colour(i / 63.0));
@@ -236,6 +259,9 @@ void build_overlay(const Scene& s, const Camera& c, const RenderOptions& opt,
     }
     y += text.line_height();
   }
+  for (const Segment& g : s.segments) line(&out->segments, g.a, g.b, g.rgb);
+  if (s.image.rgb) append_image_quad(s.image, 256, &out->image);
+
   if (opt.show_trajectories) {
     for (const TrajectoryView& t : s.trajectories) {
       if (t.label.empty()) continue;

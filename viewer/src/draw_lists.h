@@ -23,6 +23,8 @@ struct DrawLists {
   std::vector<Vertex> grid;        // GL_LINES, 1 px
   std::vector<Vertex> trajectory;  // GL_LINES, opt.line_width
   std::vector<Vertex> frustums;    // GL_LINES, 1 px
+  std::vector<Vertex> segments;    // GL_LINES, opt.line_width (Scene::segments)
+  std::vector<Vertex> image;       // GL_TRIANGLES, depth tested (Scene::image in the world)
   // Pixel coordinates, origin bottom-left.
   std::vector<Vertex> ui_triangles;
   std::vector<Vertex> ui_lines;
@@ -35,6 +37,13 @@ double nice_floor(double x);
 
 void build_world_lists(const Scene& s, const Camera& c, const RenderOptions& opt,
                        double ground_height, DrawLists* out);
+// Scene::image: a grid of one-colour cells (at most max_cells columns) spanning the image's
+// world corners, and an inset of it `inset_width` pixels wide, bottom-right, `margin` from the
+// edges, framed in its border colour; returns the inset's top (pixels from the image top).
+void append_image_quad(const FrameImage& im, size_t max_cells, std::vector<Vertex>* out);
+double append_image_inset(const FrameImage& im, const Camera& c, double inset_width, double margin,
+                          std::vector<Vertex>* triangles);
+
 void build_overlay(const Scene& s, const Camera& c, const RenderOptions& opt,
                    const RenderStats& stats, const ColourRange& range, DrawLists* out);
 

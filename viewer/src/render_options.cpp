@@ -10,7 +10,8 @@ ColourMode parse_colour_mode(const std::string& name) {
   if (name == "confidence") return ColourMode::kConfidence;
   if (name == "frame") return ColourMode::kFrame;
   if (name == "mono") return ColourMode::kMono;
-  throw Error("unknown colour mode '" + name + "' (use rgb, height, confidence, frame or mono)");
+  if (name == "chunk") return ColourMode::kChunk;
+  throw Error("unknown colour mode '" + name + "' (use rgb, height, confidence, frame, mono or chunk)");
 }
 
 const char* colour_mode_name(ColourMode m) {
@@ -20,6 +21,7 @@ const char* colour_mode_name(ColourMode m) {
     case ColourMode::kConfidence: return "confidence";
     case ColourMode::kFrame: return "frame";
     case ColourMode::kMono: return "mono";
+    case ColourMode::kChunk: return "chunk";
   }
   return "?";
 }

@@ -213,10 +213,12 @@ void Renderer::draw(const Camera& camera, const RenderOptions& opt) {
   m.draw_list(lists.grid, GL_LINES);
 
   if (opt.show_points && !edl) draw_points();
+  m.draw_list(lists.image, GL_TRIANGLES);
   gl.LineWidth(1.0f);
   m.draw_list(lists.frustums, GL_LINES);
   gl.LineWidth(opt.line_width);
   m.draw_list(lists.trajectory, GL_LINES);
+  m.draw_list(lists.segments, GL_LINES);
   gl.LineWidth(1.0f);
 
   build_overlay(m.scene, camera, opt, stats_, m.range, &lists);

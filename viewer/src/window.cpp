@@ -214,7 +214,45 @@ void WindowViewer::run() {
   }
 }
 
+namespace {
+
+// The colour modes after `m` that the points can show (C cycles through them).
+ColourMode next_colour(const Scene& s, ColourMode m) {
+  const ColourMode order[] = {ColourMode::kRgb, ColourMode::kChunk, ColourMode::kFrame, ColourMode::kConfidence,
+                              ColourMode::kHeight, ColourMode::kMono};
+  const size_t n = sizeof order / sizeof order[0];
+  size_t at = 0;
+  while (at < n && order[at] != m) ++at;
+  for (size_t k = 1; k <= n; ++k) {
+    const ColourMode c = order[(at + k) % n];
+    if ((c == ColourMode::kChunk && !s.points.chunk) || (c == ColourMode::kFrame && !s.points.frame) ||
+        (c == ColourMode::kConfidence && !s.points.confidence))
+      continue;
+    return c;
+  }
+  return m;
+}
+
+}  // namespace
+
 void WindowViewer::key(int k) {
+  if (key_handler_) {
+    bool changed = false;
+    if (key_handler_(k, &scene_, &opt_, &changed)) {
+      if (changed) {  // new points: upload them and frame the new content
+        glfwMakeContextCurrent(impl_->window);
+        check_scene(scene_, "scene");
+        impl_->renderer->set_scene(scene_, opt_);
+        scene_.up = normalized(scene_.up);
+        top_.up = scene_.up;
+        orbit_ = orbit_fit(scene_);
+        impl_->fit_w = impl_->fit_h = 0;
+        top_zoom_ = 1, top_pan_x_ = top_pan_y_ = 0;
+        frame_ = std::min(frame_, followed_count(scene_) ? followed_count(scene_) - 1 : 0);
+      }
+      return;
+    }
+  }
   const size_t n = followed_count(scene_);
   switch (k) {
     case GLFW_KEY_1: opt_.colour = ColourMode::kRgb; break;
@@ -226,6 +264,10 @@ void WindowViewer::key(int k) {
       if (scene_.points.frame || !scene_.points.count) opt_.colour = ColourMode::kFrame;
       break;
     case GLFW_KEY_5: opt_.colour = ColourMode::kMono; break;
+    case GLFW_KEY_6:
+      if (scene_.points.chunk || !scene_.points.count) opt_.colour = ColourMode::kChunk;
+      break;
+    case GLFW_KEY_C: opt_.colour = next_colour(scene_, opt_.colour); break;
     case GLFW_KEY_E: opt_.edl = !opt_.edl; break;
     case GLFW_KEY_V:
       view_ = view_ == ViewMode::kTopDown ? ViewMode::kChase

@@ -6,6 +6,8 @@
 // --synth-stream (per-frame point maps ray cast in a static map::StreetWorld, fused through
 // map::VoxelMap chunk by chunk:
 // the streaming-memory measurement).
+// A run folder as argument (`ffvo render RUN_DIR --inspect`, `ffvo view RUN_DIR`) draws its
+// chunks' aligned point maps instead (inspect_command.h).
 #include <sys/resource.h>
 
 #include <chrono>
@@ -32,6 +34,7 @@
 #include "ffvo/viewer/framing.h"
 #include "ffvo/viewer/offscreen.h"
 #include "ffvo/viewer/window.h"
+#include "inspect_command.h"
 #include "render_video.h"
 
 namespace ffvo::cli {
@@ -196,7 +199,7 @@ void add_options(Args& a, bool window) {
       .option("pitch", "35", "orbit pitch, degrees")
       .option("distance", "", "orbit distance (default: fits the content)")
       .option("up", "", "world up x,y,z (default: from the trajectory's rotations, else 0,0,1)")
-      .option("color", "rgb", "rgb, height, confidence, frame or mono")
+      .option("color", "rgb", "rgb, height, confidence, frame, mono or chunk (a run folder: chunk)")
       .flag("edl", "eye-dome lighting (default for uncoloured views: mono, or rgb on a cloud without colours)")
       .flag("no-edl", "no eye-dome lighting")
       .option("edl-strength", "1", "eye-dome lighting strength")
@@ -214,6 +217,7 @@ void add_options(Args& a, bool window) {
       .flag("no-grid", "no ground grid")
       .flag("no-scale-bar", "no scale bar")
       .flag("no-legend", "no legend");
+  add_inspect_options(a);
   if (window)
     a.option("screenshot-dir", ".", "folder for screenshots (key P)")
         .option("frames", "0", "exit after this many frames (0: until closed)")
@@ -232,16 +236,33 @@ void add_options(Args& a, bool window) {
 int render_or_view(int argc, char** argv, bool window) {
   const char* name = window ? "view" : "render";
   Args a(window ? "usage: ffvo view [--cloud FILE] [--traj FILE] [--gt FILE] [options]\n"
-                  "Opens a window (needs an X server) on a point cloud and trajectories. Keys: 1-4 colour,\n"
-                  "V view, T trajectories, F frustums, G grid, B scale bar, L legend, +/- point size,\n"
-                  "SPACE playback, LEFT/RIGHT frame, P screenshot, R reset, ESC quit; drag orbits/pans, wheel zooms."
+                  "       ffvo view RUN_DIR [--chunks A:B] [--inspect-frames A:B] [--worst] [--color chunk] [options]\n"
+                  "Opens a window (needs an X server) on a point cloud and trajectories, or on the aligned\n"
+                  "point maps of a finished `ffvo run` folder. Keys: 1-6 colour (rgb, height, confidence,\n"
+                  "frame, mono, chunk), C cycle colours, V view, T trajectories, F frustums, G grid,\n"
+                  "B scale bar, L legend, +/- point size, SPACE playback, LEFT/RIGHT frame, P screenshot,\n"
+                  "R reset, ESC quit; drag orbits/pans, wheel zooms. On a run folder also: ] or PAGE DOWN\n"
+                  "next chunk (alone), [ or PAGE UP previous chunk, A all chosen chunks / one, W the chunk\n"
+                  "pair with the worst alignment."
                 : "usage: ffvo render --out FILE.png|--video FILE.mp4 [--cloud FILE] [--traj FILE] [--gt FILE] [options]\n"
+                  "       ffvo render RUN_DIR --inspect --out FILE.png [--chunks A:B] [--inspect-frames A:B] [--worst]\n"
                   "Renders a point cloud and trajectories offscreen (OSMesa, no display needed) to a PNG,\n"
-                  "or with --video OUT.mp4 to a chase (or --view orbit) fly-through along the trajectory.");
+                  "or with --video OUT.mp4 to a chase (or --view orbit) fly-through along the trajectory.\n"
+                  "With a run folder: its chunks' aligned point maps (colour by chunk by default), the\n"
+                  "--frame's input image in its frustum, each chunk's alignment as text, loop edges;\n"
+                  "--max-points is then the load budget (default 2000000) and --conf-threshold defaults to the run's.");
   add_options(a, window);
   int code = 0;
   if (!a.parse(argc, argv, &code)) return code;
-  if (!a.positional().empty()) throw Error(std::string(name) + ": unexpected argument '" + a.positional()[0] + "'");
+  const bool inspect = a.has("inspect") || !a.positional().empty();
+  if (a.positional().size() > (inspect ? 1u : 0u))
+    throw Error(std::string(name) + ": unexpected argument '" + a.positional()[inspect ? 1 : 0] + "'");
+  if (inspect && a.positional().empty()) throw Error(std::string(name) + ": --inspect needs a run folder: ffvo " + name + " RUN_DIR --inspect");
+  if (!inspect && (a.has("chunks") || a.has("inspect-frames") || a.has("worst")))
+    throw Error(std::string(name) + ": --chunks, --inspect-frames and --worst need a run folder (ffvo " + name + " RUN_DIR)");
+  if (inspect && (!a.str("cloud").empty() || !a.str("traj").empty() || !a.str("gt").empty() || a.has("synth-points") ||
+                  a.has("synth-stream")))
+    throw Error(std::string(name) + ": a run folder brings its own points and poses; drop --cloud/--traj/--gt/--synth-*");
   const auto t_start = Clock::now();
   const double cpu_start = cpu_seconds();
   const std::string out = window ? "" : a.str("out");
@@ -249,6 +270,8 @@ int render_or_view(int argc, char** argv, bool window) {
   if (!window && out.empty() && video.empty()) throw Error("render: --out FILE.png is required (or --video FILE.mp4)");
   if (!out.empty() && !video.empty()) throw Error("render: give --out or --video, not both");
 
+  std::unique_ptr<InspectSession> session;
+  if (inspect) session = start_inspection(a, a.positional()[0]);  // before any output is opened
   const double scale = a.f("scale-traj");
   if (!(scale > 0)) throw Error("--scale-traj must be positive");
   TrajectoryArrays est, gt;
@@ -300,6 +323,11 @@ int render_or_view(int argc, char** argv, bool window) {
 
   viewer::Scene scene;
   scene.up = up;
+  if (session) {
+    scene = session->scene.scene();
+    up = scene.up;
+    if (!a.str("up").empty()) scene.up = up = parse_vec3(a.str("up"), "up");
+  }
   if (!cloud.empty()) {
     scene.points.count = cloud.size();
     scene.points.xyz = cloud.positions.data()->data();
@@ -319,14 +347,16 @@ int render_or_view(int argc, char** argv, bool window) {
   };
   add_traj(est, viewer::kEstimateColour, "ESTIMATE");
   add_traj(gt, viewer::kGroundTruthColour, "GROUND TRUTH");
-  viewer::check_scene(scene, a.str("cloud").empty() ? "input" : a.str("cloud"));
+  viewer::check_scene(scene, session ? a.positional()[0] : a.str("cloud").empty() ? "input" : a.str("cloud"));
 
   viewer::RenderOptions opt;
-  opt.colour = viewer::parse_colour_mode(a.str("color"));
+  opt.colour = viewer::parse_colour_mode(session && !a.has("color") ? "chunk" : a.str("color"));
+  if (session && a.has("worst") && !a.has("color")) opt.colour = viewer::ColourMode::kChunk;
   const bool auto_point_size = a.str("point-size") == "auto";
   opt.point_size = auto_point_size ? 1.0f : float(a.f("point-size"));
   if (!(opt.point_size >= 1 && opt.point_size <= 64)) throw Error("--point-size must be in 1..64 or auto");
-  opt.metric = input_is_metric(a);
+  opt.metric = session ? (a.has("metric") || a.str("units") == "m" || (a.str("units") == "auto" && session->run.frames.metric))
+                      : input_is_metric(a);
   if (a.has("edl") && a.has("no-edl")) throw Error("--edl and --no-edl contradict each other");
   const bool uncoloured = opt.colour == viewer::ColourMode::kMono ||
                           (opt.colour == viewer::ColourMode::kRgb && !scene.points.rgb);
@@ -340,7 +370,7 @@ int render_or_view(int argc, char** argv, bool window) {
                                                : float(a.f("line-width"));
   const long long budget = a.i("max-points");
   if (budget < 0) throw Error("--max-points must not be negative");
-  opt.point_budget = size_t(budget);
+  opt.point_budget = session ? 0 : size_t(budget);  // inspecting: the budget applied when loading
   const int every = a.i("frustums-every");
   if (every < 0) throw Error("--frustums-every must not be negative");
   opt.frustum_every = size_t(every);
@@ -351,7 +381,8 @@ int render_or_view(int argc, char** argv, bool window) {
   opt.show_legend = !a.has("no-legend");
 
   const std::string view = a.str("view");
-  const int frame = a.i("frame");
+  // Inspecting, --frame is a frame of the run and the trajectory starts at the first shown one.
+  const int frame = session ? int(session->scene.image_frame() - session->scene.first_frame()) : a.i("frame");
   if (frame < 0) throw Error("--frame must not be negative");
   if (window) {
     viewer::WindowOptions w;
@@ -368,6 +399,7 @@ int render_or_view(int argc, char** argv, bool window) {
           scene, viewer::orbit_camera(scene, viewer::orbit_fit(scene), width, height), drawn);
     }
     viewer::WindowViewer v(scene, opt, w);
+    if (session) v.set_key_handler(inspect_keys(session.get()));
     for (int k = 0; k < frame; ++k) v.key(262 /* GLFW_KEY_RIGHT */);
     if (a.has("play")) v.key(32 /* GLFW_KEY_SPACE */);
     const int frames = a.i("frames");
@@ -438,6 +470,7 @@ int render_or_view(int argc, char** argv, bool window) {
               height, stats.points_drawn, stats.points_total,
               stats.points_drawn < stats.points_total ? ", level of detail" : "", opt.point_size,
               opt.metric ? "metres" : "units");
+  if (session) std::printf("%s\n", describe_picture(*session, img).c_str());
   if (opt.edl) std::printf("eye-dome lighting: strength %g, radius %g px\n", opt.edl_strength, opt.edl_radius);
   if (a.has("bench"))
     std::printf("bench: wall: load/synthesize %.2f s, render %.2f s (upload %.2f, draw %.2f, readback %.2f), "

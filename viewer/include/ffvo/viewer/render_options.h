@@ -7,8 +7,9 @@
 
 namespace ffvo::viewer {
 
-enum class ColourMode { kRgb, kHeight, kConfidence, kFrame, kMono };
-// "rgb" | "height" | "confidence" | "frame" | "mono" (one grey); throws ffvo::Error naming the bad value.
+enum class ColourMode { kRgb, kHeight, kConfidence, kFrame, kMono, kChunk };
+// "rgb" | "height" | "confidence" | "frame" | "mono" (one grey) | "chunk" (palette_colour of
+// the point's chunk); throws ffvo::Error naming the bad value.
 ColourMode parse_colour_mode(const std::string& name);
 const char* colour_mode_name(ColourMode m);
 

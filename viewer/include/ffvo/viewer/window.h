@@ -3,12 +3,14 @@
 // Renderer as the offscreen backend.
 //
 //   mouse: left drag orbit, right or middle drag pan, wheel zoom
-//   1 2 3 4 5  colour by RGB / height / confidence / frame / one grey    E  eye-dome lighting
+//   1 2 3 4 5 6  colour by RGB / height / confidence / frame / one grey / chunk    E  eye-dome lighting
+//   C        cycle the colour modes the points support
 //   V        cycle view: top-down, chase, orbit      T  trajectories    F  frustums
 //   G        ground grid    B  scale bar    L  legend    + -  point size
 //   SPACE    play / pause the follow camera    LEFT RIGHT  step one frame
 //   P        screenshot (PNG in the screenshot folder)    R  reset the view    ESC Q  quit
 #pragma once
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -30,6 +32,12 @@ struct WindowOptions {
   double playback_fps = 30;   // frames of the followed trajectory per second
 };
 
+// Keys a caller handles itself (`ffvo view RUN_DIR`: next chunk, worst pair), asked before the
+// viewer's own. Returns true when it used the key; it may then have replaced *scene (whose
+// arrays it owns, alive until its next change) and set *changed: the viewer re-uploads the
+// points and refits the view before drawing again.
+using KeyHandler = std::function<bool(int glfw_key, Scene* scene, RenderOptions* opt, bool* changed)>;
+
 class WindowViewer {
  public:
   // Throws ffvo::Error when there is no display (DISPLAY unset), GLFW cannot start or the
@@ -49,6 +57,7 @@ class WindowViewer {
   void key(int glfw_key);
   void drag(double dx, double dy, bool pan);
   void scroll(double dy);
+  void set_key_handler(KeyHandler h) { key_handler_ = std::move(h); }
 
   const RenderOptions& options() const { return opt_; }
   ViewMode view_mode() const { return view_; }
@@ -69,6 +78,7 @@ class WindowViewer {
   bool playing_ = false;
   double play_clock_ = 0;
   int shots_ = 0;
+  KeyHandler key_handler_;
 };
 
 }  // namespace ffvo::viewer
