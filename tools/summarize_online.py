@@ -26,8 +26,8 @@ def main():
                 sys.exit(f"{path}:{n}: not JSON ({e})")
             if j.get("finished"):
                 done = j
-            else:
-                chunks.append(j)
+            elif "chunk" in j:
+                chunks.append(j)  # (loop_update lines: mid-drive loop passes, not chunks)
     if done is None or not chunks:
         sys.exit(f"{path}: no chunk lines or no final 'finished' line (did the run fail?)")
     lat = [c["latency_s"] for c in chunks]

@@ -45,9 +45,15 @@ void png_error_fn(png_structp png, png_const_charp msg) {
 }
 void png_warning_fn(png_structp, png_const_charp) {}
 
-// Decodes into img (allocated before setjmp, so no C++ object lives across the longjmp).
-bool decode_png(FILE* f, RgbImage* img, std::vector<png_bytep>* rows, PngErr* err,
-                const std::string& path) {
+// What a PNG decodes into: 8-bit RGB (any colour type, converted as PIL does) or one channel of
+// 16-bit samples (depth maps: other layouts refused). Exactly one is set.
+struct PngTarget {
+  RgbImage* rgb = nullptr;
+  Grey16Image* grey16 = nullptr;
+};
+
+// Decodes into the target (allocated before setjmp, so no C++ object lives across the longjmp).
+bool decode_png(FILE* f, PngTarget out, std::vector<png_bytep>* rows, PngErr* err) {
   png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, err, png_error_fn,
                                            png_warning_fn);
   if (!png) return false;
@@ -70,30 +76,52 @@ bool decode_png(FILE* f, RgbImage* img, std::vector<png_bytep>* rows, PngErr* er
     png_destroy_read_struct(&png, &info, nullptr);
     return false;
   }
-  // PIL keeps the high byte of 16-bit samples: strip, not scale.
-  if (depth == 16) png_set_strip_16(png);
-  if (color == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
-  if (color == PNG_COLOR_TYPE_GRAY && depth < 8) png_set_expand_gray_1_2_4_to_8(png);
-  if (color == PNG_COLOR_TYPE_GRAY || color == PNG_COLOR_TYPE_GRAY_ALPHA)
-    png_set_gray_to_rgb(png);
-  // Alpha (and a tRNS chunk, which PIL also ignores for RGB conversion) is dropped.
-  png_set_strip_alpha(png);
+  size_t px_bytes = 3;
+  if (out.rgb) {
+    // PIL keeps the high byte of 16-bit samples: strip, not scale.
+    if (depth == 16) png_set_strip_16(png);
+    if (color == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
+    if (color == PNG_COLOR_TYPE_GRAY && depth < 8) png_set_expand_gray_1_2_4_to_8(png);
+    if (color == PNG_COLOR_TYPE_GRAY || color == PNG_COLOR_TYPE_GRAY_ALPHA)
+      png_set_gray_to_rgb(png);
+    // Alpha (and a tRNS chunk, which PIL also ignores for RGB conversion) is dropped.
+    png_set_strip_alpha(png);
+  } else {
+    // A depth map read as 8-bit, or a colour image read as depth, would give silently wrong metres.
+    if (color != PNG_COLOR_TYPE_GRAY || depth != 16) {
+      std::snprintf(err->msg, sizeof(err->msg),
+                    "expected one channel of 16-bit samples, found colour type %d at %d bits", color, depth);
+      png_destroy_read_struct(&png, &info, nullptr);
+      return false;
+    }
+    const uint16_t probe = 1;
+    if (*reinterpret_cast<const uint8_t*>(&probe) == 1) png_set_swap(png);  // PNG is big-endian
+    px_bytes = 2;
+  }
   png_set_interlace_handling(png);
   png_read_update_info(png, info);
-  if (png_get_rowbytes(png, info) != size_t(w) * 3) {
+  if (png_get_rowbytes(png, info) != size_t(w) * px_bytes) {
     std::snprintf(err->msg, sizeof(err->msg), "unsupported PNG pixel layout");
     png_destroy_read_struct(&png, &info, nullptr);
     return false;
   }
-  img->width = int(w);
-  img->height = int(h);
-  img->rgb.resize(size_t(w) * h * 3);
+  png_bytep data;
+  if (out.rgb) {
+    out.rgb->width = int(w);
+    out.rgb->height = int(h);
+    out.rgb->rgb.resize(size_t(w) * h * 3);
+    data = out.rgb->rgb.data();
+  } else {
+    out.grey16->width = int(w);
+    out.grey16->height = int(h);
+    out.grey16->samples.resize(size_t(w) * h);
+    data = reinterpret_cast<png_bytep>(out.grey16->samples.data());
+  }
   rows->resize(h);
-  for (png_uint_32 y = 0; y < h; ++y) (*rows)[y] = img->rgb.data() + size_t(y) * w * 3;
+  for (png_uint_32 y = 0; y < h; ++y) (*rows)[y] = data + size_t(y) * w * px_bytes;
   png_read_image(png, rows->data());
   png_read_end(png, nullptr);
   png_destroy_read_struct(&png, &info, nullptr);
-  (void)path;
   return true;
 }
 
@@ -162,59 +190,6 @@ bool decode_jpeg(FILE* f, RgbImage* img, JpegErr* err) {
 }
 
 
-// A one-channel 16-bit PNG into img, samples in host order; other layouts are refused (a depth
-// map read as 8-bit, or a colour image read as depth, would give silently wrong metres).
-bool decode_png_grey16(FILE* f, Grey16Image* img, std::vector<png_bytep>* rows, PngErr* err) {
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, err, png_error_fn,
-                                           png_warning_fn);
-  if (!png) return false;
-  png_infop info = png_create_info_struct(png);
-  if (!info) {
-    png_destroy_read_struct(&png, nullptr, nullptr);
-    return false;
-  }
-  if (setjmp(err->jmp)) {
-    png_destroy_read_struct(&png, &info, nullptr);
-    return false;
-  }
-  png_init_io(png, f);
-  png_read_info(png, info);
-  png_uint_32 w = png_get_image_width(png, info), h = png_get_image_height(png, info);
-  int color = png_get_color_type(png, info);
-  int depth = png_get_bit_depth(png, info);
-  if (w == 0 || h == 0 || w > kMaxSide || h > kMaxSide || int64_t(w) * h > kMaxPixels) {
-    std::snprintf(err->msg, sizeof(err->msg), "image size %ux%u is invalid or too large", w, h);
-    png_destroy_read_struct(&png, &info, nullptr);
-    return false;
-  }
-  if (color != PNG_COLOR_TYPE_GRAY || depth != 16) {
-    std::snprintf(err->msg, sizeof(err->msg),
-                  "expected one channel of 16-bit samples, found colour type %d at %d bits", color,
-                  depth);
-    png_destroy_read_struct(&png, &info, nullptr);
-    return false;
-  }
-  const uint16_t probe = 1;
-  if (*reinterpret_cast<const uint8_t*>(&probe) == 1) png_set_swap(png);  // PNG is big-endian
-  png_set_interlace_handling(png);
-  png_read_update_info(png, info);
-  if (png_get_rowbytes(png, info) != size_t(w) * 2) {
-    std::snprintf(err->msg, sizeof(err->msg), "unsupported PNG pixel layout");
-    png_destroy_read_struct(&png, &info, nullptr);
-    return false;
-  }
-  img->width = int(w);
-  img->height = int(h);
-  img->samples.resize(size_t(w) * h);
-  rows->resize(h);
-  for (png_uint_32 y = 0; y < h; ++y)
-    (*rows)[y] = reinterpret_cast<png_bytep>(img->samples.data() + size_t(y) * w);
-  png_read_image(png, rows->data());
-  png_read_end(png, nullptr);
-  png_destroy_read_struct(&png, &info, nullptr);
-  return true;
-}
-
 FilePtr open_image(const std::string& path, unsigned char magic[8], size_t* n) {
   FilePtr f(fopen(path.c_str(), "rb"));
   if (!f) throw file_error(path, std::string("cannot open image: ") + std::strerror(errno));
@@ -234,7 +209,7 @@ RgbImage read_rgb(const std::string& path, bool png_only) {
     auto err = std::make_unique<PngErr>();
     err->msg[0] = 0;
     std::vector<png_bytep> rows;
-    if (!decode_png(f.get(), &img, &rows, err.get(), path))
+    if (!decode_png(f.get(), PngTarget{&img, nullptr}, &rows, err.get()))
       throw file_error(path, std::string("cannot decode PNG: ") + err->msg);
   } else if (png_only) {
     throw file_error(path, "not a PNG file");
@@ -264,7 +239,7 @@ Grey16Image read_png_grey16(const std::string& path) {
   err->msg[0] = 0;
   Grey16Image img;
   std::vector<png_bytep> rows;
-  if (!decode_png_grey16(f.get(), &img, &rows, err.get()))
+  if (!decode_png(f.get(), PngTarget{nullptr, &img}, &rows, err.get()))
     throw file_error(path, std::string("cannot decode 16-bit grey PNG: ") + err->msg);
   return img;
 }

@@ -72,6 +72,7 @@ struct Pipeline::Impl {
   std::unique_ptr<postopt::ChunkStore> store;
   std::unique_ptr<postopt::PostOptimizer> po;
   std::function<void(const ChunkResult&)> on_chunk;
+  std::function<void(const LoopUpdate&)> on_loop;
   bool online = false;
 
   // Producer side (push / finish): only the producer thread touches these.
@@ -88,6 +89,7 @@ struct Pipeline::Impl {
   std::condition_variable cv_work, cv_idle;
   std::deque<Job> jobs;
   bool busy = false, stop = false;
+  bool finishing = false;  // finish() began: no mid-drive pass (finish() closes the loops itself)
   std::exception_ptr error;
   std::vector<ChunkResult> polled;
   PipelineStats stats;
@@ -98,6 +100,8 @@ struct Pipeline::Impl {
   std::vector<Eigen::Isometry3d> traj;  // per frame reported so far
   std::vector<double> times;            // per frame pushed (producer appends under data_mu)
   int64_t final_frames = 0;             // traj[0, final_frames) is final (odometry)
+  int chunks_since_pass = 0;            // worker only
+  std::optional<LoopUpdate> latest_loop;
   std::optional<PipelineResult> result;
 
   int64_t step() const { return rs.chunk.value - rs.overlap.value; }
@@ -139,6 +143,12 @@ struct Pipeline::Impl {
       cv_idle.notify_all();
       try {
         process(j);
+        bool idle;
+        {
+          std::lock_guard<std::mutex> l(mu);
+          idle = jobs.empty() && !stop && !finishing;
+        }
+        if (idle) maybe_loop_pass();
       } catch (...) {
         std::lock_guard<std::mutex> l(mu);
         error = std::current_exception();
@@ -220,6 +230,27 @@ struct Pipeline::Impl {
       polled.push_back(r);
     }
     if (on_chunk) on_chunk(r);
+  }
+
+  // A mid-drive loop pass when one is due (the worker has nothing waiting).
+  void maybe_loop_pass() {
+    if (opt.live_loop_every <= 0 || !opt.postopt.loops || ++chunks_since_pass < opt.live_loop_every) return;
+    LoopUpdate u;
+    {
+      std::lock_guard<std::mutex> l(data_mu);
+      if (po->odometry_chunk_to_world().size() < 3) return;  // loops need three chunks
+      chunks_since_pass = 0;
+      const auto t0 = Clock::now();
+      postopt::LiveLoops live = po->live_loops();
+      u.chunks = int64_t(live.chunks);
+      u.candidates = live.loops.size();
+      u.accepted = live.accepted;
+      u.poses = std::move(live.poses);
+      u.poses.timestamps.assign(times.begin(), times.begin() + long(u.poses.size()));
+      u.seconds = seconds_since(t0);
+      latest_loop = u;
+    }
+    if (on_loop) on_loop(u);
   }
 
   // Called by the back end (under data_mu, from add_chunk or finish) with frames now final.
@@ -343,6 +374,18 @@ void Pipeline::push(const FrameView& frame, double timestamp, const std::string&
   }
 }
 
+void Pipeline::on_loop_update(std::function<void(const LoopUpdate&)> cb) {
+  if (impl_->pushed > 0) throw Error("pipeline: on_loop_update must be set before the first push");
+  impl_->on_loop = std::move(cb);
+}
+
+std::optional<LoopUpdate> Pipeline::latest_loop_update() {
+  std::lock_guard<std::mutex> l(impl_->data_mu);
+  return impl_->latest_loop;
+}
+
+void Pipeline::drain() { impl_->wait_idle(); }
+
 std::vector<ChunkResult> Pipeline::poll() {
   std::lock_guard<std::mutex> l(impl_->mu);
   std::vector<ChunkResult> out;
@@ -384,6 +427,10 @@ const PipelineResult& Pipeline::finish() {
   if (m.opt.expected_frames > 0 && m.pushed != m.opt.expected_frames)
     throw Error("pipeline: " + std::to_string(m.pushed) + " frames pushed but " +
                 std::to_string(m.opt.expected_frames) + " expected");
+  {
+    std::lock_guard<std::mutex> l(m.mu);
+    m.finishing = true;
+  }
   const auto t_in = Clock::now();
   const auto ranges = postopt::chunk_ranges(m.pushed, m.rs.chunk.value, m.rs.overlap.value);
   for (int64_t k = m.next_window; k < int64_t(ranges.size()); ++k)

@@ -146,7 +146,7 @@ int PostOptimizer::owner_of(int64_t frame) const {
   return owner_[size_t(frame)];
 }
 
-void PostOptimizer::close_loops() {
+void PostOptimizer::verify_loops(std::vector<PoseGraphEdge>* edges, std::vector<LoopRecord>* records) const {
   std::vector<int64_t> frames;
   std::vector<float> feats;
   for (size_t f = 0; f < owner_.size(); ++f)
@@ -169,7 +169,7 @@ void PostOptimizer::close_loops() {
     rec.chunk_b = owner_of(cand[k].earlier);
     auto done = [&](const std::string& v) {
       rec.verdict = v;
-      report_.loops.push_back(rec);
+      records->push_back(rec);
     };
     if (std::abs(rec.chunk_a - rec.chunk_b) <= 1) { done("skipped: same or adjacent chunks"); continue; }
     if (used.count({rec.chunk_a, rec.chunk_b})) { done("skipped: chunk pair already has a loop"); continue; }
@@ -224,8 +224,8 @@ void PostOptimizer::close_loops() {
     e.length_i = na.length;
     e.centre_i = na.centre;
     e.is_loop = true;
-    rec.edge = int(edges_.size());
-    edges_.push_back(e);
+    rec.edge = int(edges->size());
+    edges->push_back(e);
     used.insert({rec.chunk_a, rec.chunk_b});
     done("accepted");
   }
@@ -252,7 +252,7 @@ const PostoptReport& PostOptimizer::finish() {
     if (owner_[f] < 0) throw Error("postopt: frame " + std::to_string(f) + " is in no chunk (gap in the chunk sequence)");
   nodes_ = odom_;
   double t0 = now_s();
-  if (opt_.loops && chunks_.size() > 2) close_loops();
+  if (opt_.loops && chunks_.size() > 2) verify_loops(&edges_, &report_.loops);
   report_.seconds_loops = now_s() - t0;
   t0 = now_s();
   bool any_loop = false;
@@ -265,6 +265,26 @@ const PostoptReport& PostOptimizer::finish() {
   }
   report_.seconds_graph = now_s() - t0;
   return report_;
+}
+
+LiveLoops PostOptimizer::live_loops() const {
+  LiveLoops out;
+  out.chunks = chunks_.size();
+  out.chunk_to_world = odom_;
+  if (chunks_.empty()) return out;
+  std::vector<PoseGraphEdge> edges = edges_;
+  if (opt_.loops && chunks_.size() > 2) verify_loops(&edges, &out.loops);
+  bool any_loop = false;
+  for (const auto& e : edges) any_loop |= e.is_loop;
+  if (any_loop) {
+    out.graph = optimize_pose_graph(out.chunk_to_world, edges, opt_.graph);
+    for (size_t r : out.graph.rejected)
+      for (auto& l : out.loops)
+        if (l.edge == int(r)) l.verdict = "rejected: inconsistent in the pose graph";
+  }
+  for (const auto& l : out.loops) out.accepted += l.verdict == "accepted";
+  out.poses = poses_with(out.chunk_to_world);
+  return out;
 }
 
 Trajectory PostOptimizer::poses_with(const std::vector<Sim3>& T) const {

@@ -20,7 +20,13 @@ grep -q '"online": true' "$tmp/on/manifest.json" || fail "manifest does not say 
 python3 - "$tmp/lines.jsonl" <<'PY' || fail "JSON lines are not as expected"
 import json, math, sys
 lines = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
-chunks, done = lines[:-1], lines[-1]
+done = lines[-1]
+chunks = [l for l in lines[:-1] if "chunk" in l]
+passes = [l for l in lines[:-1] if l.get("loop_update")]
+assert len(chunks) + len(passes) == len(lines) - 1, lines
+# A mid-drive loop pass needs three chunks in, and the third here is the tail (finish() closes
+# the loops itself): none (tests/pipeline covers the passes).
+assert passes == [], passes
 assert done.get("finished") is True and done["frames"] == 40 and done["chunks"] == 3, done
 assert [(c["chunk"], c["begin"], c["end"]) for c in chunks] == [(0, 0, 24), (1, 12, 36), (2, 24, 40)], chunks
 for c in chunks:
@@ -40,4 +46,5 @@ expect_fail "choose one" "$ffvo" run "$tmp/seq" "${args[@]}" --out "$tmp/x" --on
 expect_fail "cannot --resume" "$ffvo" run "$tmp/seq" "${args[@]}" --out "$tmp/on" --online --resume
 expect_fail "needs --online" "$ffvo" run "$tmp/seq" "${args[@]}" --out "$tmp/x" --realtime 10
 expect_fail "is not a rate" "$ffvo" run "$tmp/seq" "${args[@]}" --out "$tmp/x" --online --realtime -1
+expect_fail "is negative" "$ffvo" run "$tmp/seq" "${args[@]}" --out "$tmp/x" --online --live-loops -2
 echo "run_online: ok"

@@ -206,3 +206,32 @@ TEST(Pipeline, TheMapFusesEveryFrameOnce) {
   p.finish();
   EXPECT_EQ(p.fuse_map().frames, size_t(n));
 }
+
+TEST(Pipeline, MidDriveLoopPassesReportAndLeaveTheResultAsItWas) {
+  const int n = 30;  // chunks 0..6; passes once three chunks are in
+  auto o = options(fresh_dir("live_plain"), 0);
+  o.postopt.loops = true;
+  ffvo::Pipeline plain(o);
+  o = options(fresh_dir("live_passes"), 0);
+  o.postopt.loops = true;
+  o.live_loop_every = 1;
+  ffvo::Pipeline live(o);
+  std::vector<int64_t> pass_chunks;
+  live.on_loop_update([&](const ffvo::LoopUpdate& u) { pass_chunks.push_back(u.chunks); });
+  for (int i = 0; i < n; ++i) {
+    auto px = frame_rgb(i);
+    plain.push(view_of(px), i);
+    live.push(view_of(px), i);
+    live.drain();  // lockstep: the worker is idle after each window, so every pass is due
+  }
+  EXPECT_EQ(pass_chunks, (std::vector<int64_t>{3, 4, 5, 6}));
+  const auto latest = live.latest_loop_update();
+  ASSERT_TRUE(latest);
+  EXPECT_EQ(latest->chunks, 6);
+  EXPECT_EQ(latest->poses.size(), 28u);  // chunk 5 = [20, 28)
+  EXPECT_EQ(latest->poses.timestamps.size(), 28u);
+  const auto& a = plain.finish();
+  const auto& b = live.finish();
+  expect_same_poses(a.poses, b.poses);
+  EXPECT_EQ(pass_chunks.size(), 4u);  // none for the tail: finish() closes the loops itself
+}

@@ -2,6 +2,7 @@
 // two-lap drive: the true loop is accepted and cuts the error, an injected false loop is rejected.
 #include <gtest/gtest.h>
 
+#include <map>
 #include <random>
 
 #include "ffvo/postopt/chunk_schedule.h"
@@ -87,17 +88,31 @@ Trajectory two_laps() {
   return t;
 }
 
-}  // namespace
-
-TEST(PostOptimizer, SimulatedTwoLapsLoopClosesAndFalseLoopIsRejected) {
-  Trajectory gt = two_laps();
+SimNoise drifting() {
   SimNoise nz;
   nz.scale_ramp = 0.04;
   nz.yaw_rate_deg = 0.03;
-  KittiChunkSimulator sim(gt, nz, 9);
+  return nz;
+}
+
+// The two laps as simulated chunks of 60 frames sharing 30, with scale and yaw drift.
+struct TwoLapsRun {
+  Trajectory gt = two_laps();
+  KittiChunkSimulator sim{gt, drifting(), 9};
   std::vector<ChunkData> chunks;
-  for (const FrameRange& r : chunk_ranges(int64_t(gt.size()), 60, 30))
-    chunks.push_back(sim.sequential_chunk(int64_t(chunks.size()), r.begin, r.end));
+  TwoLapsRun() {
+    for (const FrameRange& r : chunk_ranges(int64_t(gt.size()), 60, 30))
+      chunks.push_back(sim.sequential_chunk(int64_t(chunks.size()), r.begin, r.end));
+  }
+};
+
+}  // namespace
+
+TEST(PostOptimizer, SimulatedTwoLapsLoopClosesAndFalseLoopIsRejected) {
+  TwoLapsRun run2;
+  const Trajectory& gt = run2.gt;
+  KittiChunkSimulator& sim = run2.sim;
+  const std::vector<ChunkData>& chunks = run2.chunks;
   int64_t loop_id = 0;
   PostoptOptions opt;
   opt.detect.min_gap = 120;
@@ -147,4 +162,50 @@ TEST(PostOptimizer, RefusesOutOfOrderOrInconsistentChunks) {
   EXPECT_THROW(po.add_chunk(sim.sequential_chunk(1, 30, 90)), ffvo::Error);  // chunk 0 first
   po.add_chunk(sim.sequential_chunk(0, 0, 60));
   EXPECT_THROW(po.add_chunk(sim.sequential_chunk(1, 70, 130)), ffvo::Error);  // no shared frames
+}
+
+TEST(PostOptimizer, LiveLoopsGiveFinishPosesAndChangeNothing) {
+  TwoLapsRun run2;
+  KittiChunkSimulator& sim = run2.sim;
+  const std::vector<ChunkData>& chunks = run2.chunks;
+  // A caching runner, as the pipeline's (the store): the same frames give the same loop chunk.
+  std::map<std::vector<int64_t>, ChunkData> cache;
+  LoopRunner runner = [&](const std::vector<int64_t>& frames) -> std::optional<ChunkData> {
+    auto it = cache.find(frames);
+    if (it == cache.end()) it = cache.emplace(frames, sim.loop_chunk(int64_t(cache.size()), frames)).first;
+    return it->second;
+  };
+  PostoptOptions opt;
+  opt.detect.min_gap = 120;
+  auto same = [](const Trajectory& a, const Trajectory& b) {
+    if (a.size() != b.size()) return false;
+    for (size_t i = 0; i < a.size(); ++i)
+      if (!(a.poses[i].matrix() == b.poses[i].matrix())) return false;
+    return true;
+  };
+  // Without live passes.
+  PostOptimizer plain(opt, [&](int64_t id) { return chunks[size_t(id)]; }, runner);
+  for (const auto& c : chunks) plain.add_chunk(c);
+  const LiveLoops at_end = plain.live_loops();
+  const PostoptReport& rep = plain.finish();
+  size_t accepted = 0;
+  for (const auto& l : rep.loops) accepted += l.verdict == "accepted";
+  ASSERT_GE(accepted, 1u);
+  EXPECT_EQ(at_end.accepted, accepted);
+  EXPECT_TRUE(same(at_end.poses, plain.frame_poses())) << "live_loops after the last chunk != finish()";
+  // With a live pass after every chunk: the passes see the loop before the end and leave the
+  // final result bitwise as it was.
+  PostOptimizer live(opt, [&](int64_t id) { return chunks[size_t(id)]; }, runner);
+  size_t first_seen = 0;
+  for (const auto& c : chunks) {
+    live.add_chunk(c);
+    LiveLoops l = live.live_loops();
+    EXPECT_EQ(l.chunks, size_t(c.id + 1));
+    EXPECT_EQ(l.poses.size(), size_t(c.frames.back() + 1));
+    if (l.accepted > 0 && first_seen == 0) first_seen = l.chunks;
+  }
+  EXPECT_GT(first_seen, 0u);
+  EXPECT_LT(first_seen, chunks.size()) << "the loop was first closed only by the last chunk";
+  live.finish();
+  EXPECT_TRUE(same(live.frame_poses(), plain.frame_poses()));
 }

@@ -120,6 +120,27 @@ def test_online_pipeline_equals_cli(frames, cli_poses, tmp_path):
         assert kitti_lines(pipe.finish()["poses"]) == cli_poses
 
 
+def test_live_loop_passes_in_lockstep(frames, cli_poses, tmp_path):
+    # chunk 8 / overlap 4 on 30 frames: chunks 0..6, a mid-drive loop pass once three are in;
+    # the result stays bitwise that of a run without passes.
+    imgs, times = frames
+    with ffvo.Pipeline(MODEL, tmp_path / "plain", threads=1, chunk=8, overlap=4) as plain, \
+            ffvo.Pipeline(MODEL, tmp_path / "live", threads=1, chunk=8, overlap=4, live_loop_every=1) as live:
+        seen = []
+        for img, t in zip(imgs, times):
+            plain.push(img, t)
+            live.push(img, t)
+            live.drain()
+            u = live.latest_loop_update()
+            if u is not None and (not seen or seen[-1] != u["chunks"]):
+                seen.append(u["chunks"])
+                assert u["poses"].shape[1:] == (4, 4) and u["accepted"] <= u["candidates"]
+        assert seen == [3, 4, 5, 6]
+        assert live.finish()["poses"].tobytes() == plain.finish()["poses"].tobytes()
+    with pytest.raises(ValueError, match="live_loop_every"):
+        ffvo.Pipeline(MODEL, tmp_path / "bad", live_loop_every=-1)
+
+
 def test_model_run_equals_pipeline_chunk(frames, model, tmp_path):
     imgs, times = frames
     out = model.run(np.stack(imgs[:24]))

@@ -41,7 +41,8 @@ const char* kUsage =
     "intrinsics.json, run_frames.json, manifest.json, sparse/0 with --colmap, depth/ with --depth.\n"
     "With --online the frames go through ffvo::Pipeline as a live feed would (the frame count is\n"
     "not told to it) and stdout gets one JSON line per completed chunk: its frames, their poses\n"
-    "(KITTI rows, before loop closure) and the latency from its last frame in to its poses out.\n\n"
+    "(KITTI rows, before loop closure) and the latency from its last frame in to its poses out,\n"
+    "and one line per mid-drive loop-closure pass (--live-loops).\n\n"
     "examples:\n"
     "  ffvo run drive.mp4 --model models/ffvo_small_int8.ffvo --out out/drive --stride 3\n"
     "  ffvo run seq/ --model m.ffvo --out out/seq --gt seq/poses.txt\n"
@@ -144,6 +145,7 @@ int cmd_run(int argc, char** argv) {
       .flag("resume", "keep the committed chunks of an interrupted run in --out")
       .flag("online", "feed the frames as a live stream; one JSON line per completed chunk on stdout")
       .option("realtime", "0", "with --online: pace the frames at this many per second (0: as fast as they are read)")
+      .option("live-loops", "1", "with --online: a loop-closure pass every N chunks while the network is idle, one JSON line each (0: loops only at the end)")
       .flag("json", "print a JSON summary on stdout")
       .flag("quiet", "no progress or info messages")
       .flag("verbose", "debug messages");
@@ -203,6 +205,8 @@ int cmd_run(int argc, char** argv) {
   if (online && a.has("resume")) throw Error("--online cannot --resume (a live feed does not replay); run without it");
   if (!(realtime >= 0) || !std::isfinite(realtime)) throw Error("--realtime: '" + a.str("realtime") + "' is not a rate");
   if (realtime > 0 && !online) throw Error("--realtime needs --online");
+  const long long live_loops = a.i("live-loops");
+  if (live_loops < 0) throw Error("--live-loops: '" + a.str("live-loops") + "' is negative");
   if (a.str("pose-units") != "points" && a.str("pose-units") != "scene")
     throw Error("--pose-units: '" + a.str("pose-units") + "' is not points or scene");
 
@@ -228,6 +232,7 @@ int cmd_run(int argc, char** argv) {
     return "";
   });
   po.postopt.loops = !a.has("no-loops");
+  po.live_loop_every = online ? int(live_loops) : 0;
   po.voxel = a.f("voxel");
   po.edge_filter = !a.has("no-edge-filter");
 
@@ -242,10 +247,23 @@ int cmd_run(int argc, char** argv) {
   // Flags win, then the settings the model was trained for (blob metadata), then the built-ins.
   const model::RunSettings& rs = pipe.settings();
   log_info("settings: %s", rs.describe().c_str());
-  if (online) pipe.on_chunk([](const ChunkResult& r) {
-    std::printf("%s\n", chunk_line(r).c_str());
-    std::fflush(stdout);
-  });
+  if (online) {
+    pipe.on_chunk([](const ChunkResult& r) {
+      std::printf("%s\n", chunk_line(r).c_str());
+      std::fflush(stdout);
+    });
+    pipe.on_loop_update([](const LoopUpdate& u) {
+      Json j = Json::object();
+      j["loop_update"] = true;
+      j["chunks"] = (long long)u.chunks;
+      j["frames"] = (unsigned long long)u.poses.size();
+      j["candidates"] = (unsigned long long)u.candidates;
+      j["accepted"] = (unsigned long long)u.accepted;
+      j["seconds"] = u.seconds;
+      std::printf("%s\n", j.dump().c_str());
+      std::fflush(stdout);
+    });
+  }
 
   // Every frame through the pipeline; chunks run on its worker thread as their windows fill.
   t = Clock::now();

@@ -140,12 +140,13 @@ std::unique_ptr<PyPipeline> make_pipeline(const py::object& model_path, const py
                                           std::optional<int> overlap, std::optional<double> conf, int threads,
                                           bool loops, int64_t expected_frames, bool resume,
                                           const std::string& pose_head, const std::string& pose_units, double voxel,
-                                          bool edge_filter, int max_pending_chunks) {
+                                          bool edge_filter, int max_pending_chunks, int live_loop_every) {
   if (threads < 0) throw py::value_error("threads: " + std::to_string(threads) + " is negative (0: every core)");
   if (pose_units != "points" && pose_units != "scene")
     throw py::value_error("pose_units: '" + pose_units + "' is not 'points' or 'scene'");
   if (!(voxel >= 0)) throw py::value_error("voxel: must be >= 0 (0: from the first chunk's depth)");
   if (max_pending_chunks < 1) throw py::value_error("max_pending_chunks: must be at least 1");
+  if (live_loop_every < 0) throw py::value_error("live_loop_every: must be >= 0 (0: loops only in finish())");
   PipelineOptions o;
   o.model_path = fspath(model_path);
   o.work_dir = fspath(work_dir);
@@ -165,6 +166,7 @@ std::unique_ptr<PyPipeline> make_pipeline(const py::object& model_path, const py
   o.voxel = voxel;
   o.edge_filter = edge_filter;
   o.max_pending_chunks = max_pending_chunks;
+  o.live_loop_every = live_loop_every;
   return std::make_unique<PyPipeline>(o);
 }
 
@@ -200,7 +202,7 @@ void bind_pipeline(py::module_& m) {
            py::arg("conf") = py::none(), py::arg("threads") = 0, py::arg("loops") = true,
            py::arg("expected_frames") = 0, py::arg("resume") = false, py::arg("pose_head") = "ffvo",
            py::arg("pose_units") = "points", py::arg("voxel") = 0.0, py::arg("edge_filter") = true,
-           py::arg("max_pending_chunks") = 1,
+           py::arg("max_pending_chunks") = 1, py::arg("live_loop_every") = 0,
            "Loads the model and opens (or, with resume=True, resumes) the chunk store in work_dir.\n"
            "width / chunk / overlap / conf: None takes the model's own (its blob's run defaults).")
       .def("push", &push, py::arg("frame"), py::arg("timestamp"), py::arg("name") = py::none(),
@@ -218,6 +220,30 @@ void bind_pipeline(py::module_& m) {
            "The chunks completed since the last poll, in order, as dicts (chunk, begin, end, frames,\n"
            "poses (N, 4, 4), final_frames, inlier_fraction, rel_rmse, flagged, flag_reason, network_s, store_s, align_s,\n"
            "latency_s, resumed).")
+      .def("drain",
+           [](PyPipeline& s) {
+             s.call("drain", true, [](Pipeline& p) {
+               p.drain();
+               return 0;
+             });
+           },
+           "Waits until every complete window pushed so far is processed (and a mid-drive loop pass\n"
+           "it made due has run); raises a worker failure.")
+      .def("latest_loop_update",
+           [](PyPipeline& s) -> py::object {
+             std::optional<LoopUpdate> u =
+                 s.call("latest_loop_update", false, [](Pipeline& p) { return p.latest_loop_update(); });
+             if (!u) return py::none();
+             py::dict d;
+             d["chunks"] = u->chunks;
+             d["candidates"] = u->candidates;
+             d["accepted"] = u->accepted;
+             d["poses"] = poses_array(u->poses.poses);
+             d["seconds"] = u->seconds;
+             return std::move(d);
+           },
+           "The latest mid-drive loop pass (live_loop_every > 0) as a dict (chunks, candidates,\n"
+           "accepted, poses (N, 4, 4) with the loops closed, seconds), or None before the first.")
       .def("on_chunk", &PyPipeline::set_callback, py::arg("callback"),
            "callback(chunk_dict) for each completed chunk, or None. It runs on the pipeline's worker\n"
            "thread holding the GIL: keep it short. poll() still returns every chunk.")

@@ -89,6 +89,22 @@ struct PipelineOptions {
 
   // ---- flow control
   int max_pending_chunks = 1;  // complete windows waiting for the network before push() blocks
+
+  // ---- loop closure during the drive
+  // When the worker has no window waiting and at least this many chunks arrived since its last
+  // pass, it runs loop detection, verification and the pose graph on the chunks so far
+  // (PostOptimizer::live_loops) and reports a LoopUpdate. The loop chunks it computes stay in
+  // the store, so finish() reuses them; finish()'s result is bitwise the same with or without
+  // passes. No pass runs once finish() has begun. 0: loops only in finish(). Needs postopt.loops.
+  int live_loop_every = 0;
+};
+
+// A mid-drive loop pass (live_loop_every > 0): the trajectory so far with the loops closed.
+struct LoopUpdate {
+  int64_t chunks = 0;          // chunks the pass saw
+  size_t candidates = 0, accepted = 0;
+  postopt::Trajectory poses;   // frames 0..n-1 of those chunks, camera-to-world, chunk-0 gauge
+  double seconds = 0;          // the pass's time on the worker
 };
 
 // One completed chunk, as reported during the drive.
@@ -159,8 +175,16 @@ class Pipeline {
   // `name` (a file, "drive.mp4 frame 12") is what error messages call the frame; default "frame N".
   void push(const FrameView& frame, double timestamp, const std::string& name = "");
 
+  // Called on the worker thread after each mid-drive loop pass (set before the first push).
+  void on_loop_update(std::function<void(const LoopUpdate&)> cb);
+
   // Chunks completed since the last poll (in order), for callers who prefer polling.
   std::vector<ChunkResult> poll();
+  // The latest mid-drive loop pass, if any ran.
+  std::optional<LoopUpdate> latest_loop_update();
+  // Waits until every complete window pushed so far is processed (and a loop pass it made due
+  // has run); re-throws a worker failure. For callers who want to step in lockstep (tests).
+  void drain();
 
   // The odometry trajectory so far (frames whose pose is final), chunk-0 gauge.
   postopt::Trajectory snapshot_trajectory();

@@ -55,6 +55,16 @@ struct PostoptReport {
   Json to_json() const;
 };
 
+// Loops and the pose graph on the chunks added so far (PostOptimizer::live_loops): what finish()
+// would give if the drive ended now, without changing the optimizer.
+struct LiveLoops {
+  size_t chunks = 0, accepted = 0;
+  std::vector<LoopRecord> loops;
+  std::vector<Sim3> chunk_to_world;  // odometry when no loop was accepted
+  Trajectory poses;                  // frames 0..n-1 so far, camera-to-world
+  PoseGraphReport graph;
+};
+
 class PostOptimizer {
  public:
   // loader(id) returns sequential chunk `id` with all parts (used again for loop constraints).
@@ -71,6 +81,10 @@ class PostOptimizer {
   void add_loop_candidates(const std::vector<LoopCandidate>& c);
   // Loops + pose graph; callable once after the last chunk.
   const PostoptReport& finish();
+  // The same on the chunks so far, leaving the optimizer as it was (a live feed's mid-drive loop
+  // closure): after the last chunk it gives finish()'s poses. Loop chunks come through the
+  // runner as in finish() (a caching runner makes the later finish() reuse them).
+  LiveLoops live_loops() const;
 
   Trajectory frame_poses() const;                 // frames 0..n-1, camera-to-world
   Trajectory odometry_poses() const;              // the same from the chained alignments only
@@ -89,7 +103,9 @@ class PostOptimizer {
   };
   int owner_of(int64_t frame) const;
   Trajectory poses_with(const std::vector<Sim3>& T) const;
-  void close_loops();
+  // Verifies the loop candidates on the chunks so far: accepted loops go to *edges, every
+  // verdict to *records; nothing else changes.
+  void verify_loops(std::vector<PoseGraphEdge>* edges, std::vector<LoopRecord>* records) const;
 
   PostoptOptions opt_;
   ChunkLoader loader_;
