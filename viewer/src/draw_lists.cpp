@@ -222,9 +222,13 @@ void build_overlay(const Scene& s, const Camera& c, const RenderOptions& opt,
     const double w = widest * 6 * out->text_cell, x = c.width - margin - w;
     if (fit) rect(out, c.height, x - 6 * ui, margin - 6 * ui, c.width - margin + 6 * ui,
                   margin + fit * text.line_height(), {{0, 0, 0}}, 150);
-    for (size_t i = 0; i < fit; ++i)
-      text.write(c.width - margin - s.notes[i].text.size() * 6 * out->text_cell, margin + i * text.line_height(),
-                 s.notes[i].text, s.notes[i].rgb);
+    for (size_t i = 0; i < fit; ++i) {
+      // The last line that fits says how many did not.
+      const bool cut = i + 1 == fit && fit < s.notes.size();
+      const std::string t = cut ? "... " + std::to_string(s.notes.size() - fit + 1) + " MORE" : s.notes[i].text;
+      text.write(c.width - margin - t.size() * 6 * out->text_cell, margin + i * text.line_height(), t,
+                 cut ? grey : s.notes[i].rgb);
+    }
   }
   double y = margin;
   std::string mode = std::string("COLOUR: ") + colour_mode_name(opt.colour);

@@ -10,6 +10,7 @@
 // chunks' aligned point maps instead (inspect_command.h).
 #include <sys/resource.h>
 
+#include <cctype>
 #include <chrono>
 #include <ctime>
 #include <cmath>
@@ -222,7 +223,8 @@ void add_options(Args& a, bool window) {
     a.option("screenshot-dir", ".", "folder for screenshots (key P)")
         .option("frames", "0", "exit after this many frames (0: until closed)")
         .flag("play", "start the follow-camera playback")
-        .option("screenshot-at-exit", "", "write the last frame to this PNG");
+        .option("screenshot-at-exit", "", "write the last frame to this PNG")
+        .option("keys", "", "press these keys first, e.g. ']]W' (letters, digits, [ and ] as on the keyboard; scripted use)");
   else
     a.option("out", "", "output PNG").flag("bench", "print a timing breakdown and the peak RSS")
         .option("video", "", "fly-through video (.mp4, .mov, .mkv or .avi) instead of a PNG: chase or orbit view")
@@ -400,6 +402,12 @@ int render_or_view(int argc, char** argv, bool window) {
     }
     viewer::WindowViewer v(scene, opt, w);
     if (session) v.set_key_handler(inspect_keys(session.get()));
+    for (char ch : a.str("keys")) {  // GLFW codes of letters, digits, [ and ] are their upper-case ASCII
+      const int code = std::toupper(static_cast<unsigned char>(ch));
+      if (!std::isalnum(code) && code != '[' && code != ']')
+        throw Error(std::string("--keys: '") + ch + "' is not a letter, digit, [ or ]");
+      v.key(code);
+    }
     for (int k = 0; k < frame; ++k) v.key(262 /* GLFW_KEY_RIGHT */);
     if (a.has("play")) v.key(32 /* GLFW_KEY_SPACE */);
     const int frames = a.i("frames");
@@ -407,7 +415,9 @@ int render_or_view(int argc, char** argv, bool window) {
       if (!v.step()) break;
     if (!a.str("screenshot-at-exit").empty()) {
       v.render_frame();
-      viewer::write_png(a.str("screenshot-at-exit"), v.read_back_buffer());
+      const viewer::Image shot = v.read_back_buffer();
+      viewer::write_png(a.str("screenshot-at-exit"), shot);
+      if (session) std::printf("%s\n", describe_picture(*session, shot).c_str());
     }
     return kExitOk;
   }
