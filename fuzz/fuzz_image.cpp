@@ -1,6 +1,6 @@
 // libFuzzer target: the image input path of `ffvo run` - PNG/JPEG decode (model::read_image),
 // the network-input size rule and its check, the PIL-exact LANCZOS resize and the float
-// conversion, in the order tools/ffvo/full/run_infer.cpp's load_chunk applies them. Any input
+// conversion, in the order ffvo::Pipeline::push (pipeline/src/pipeline.cpp) applies them. Any input
 // must give either a frame tensor of the checked size or an ffvo::Error; never a crash, an
 // out-of-bounds access or an allocation beyond libFuzzer's -rss_limit_mb.
 #include <cstdio>

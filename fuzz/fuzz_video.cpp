@@ -1,11 +1,11 @@
-// libFuzzer target: video input of `ffvo run` through the frame source (tools/ffvo/
-// frame_source.cpp's dispatch by extension, then tools/ffvo/video/video_source_opencv.cpp:
+// libFuzzer target: video input of `ffvo run` through the frame source (pipeline/src/
+// frame_source.cpp's dispatch by extension, then pipeline/src/video_source_opencv.cpp:
 // OpenCV's FFmpeg backend, the frame count, frame selection, decoding in order, colour
 // conversion). The input is written once per execution to a .mkv file in memory (/dev/shm;
 // FFmpeg probes the content, not the name); at most kMaxFrames frames are decoded, so a long
 // stream costs no more than a short one. Any input must give a source of at least one frame
 // whose frames decode to RGB images matching their size (or fail as an ffvo::Error), or an
-// ffvo::Error. (Frames of differing sizes are refused later, by run_infer's load_chunk.)
+// ffvo::Error. (Frames of differing sizes are refused later, by ffvo::Pipeline::push.)
 // OpenCV and FFmpeg are the system's libraries, not instrumented (coverage is our code's only);
 // the GStreamer fallback of video_source_opencv.cpp's open() is not exercised (see Initialize).
 #include <cstdlib>

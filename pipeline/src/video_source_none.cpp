@@ -1,4 +1,4 @@
-// The runtime-only (vehicle) build has no OpenCV: video input is refused with the reason.
+// Video input without OpenCV (the frame-source fuzz target is built so): refused with the reason.
 
 #include "ffvo/runtime/error.h"
 #include "ffvo/pipeline/frame_source.h"
