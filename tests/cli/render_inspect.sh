@@ -80,9 +80,13 @@ render loop
 
 # The window on the run (under Xvfb): keys ] (next chunk alone) and W (worst pair) through the
 # run's key handler, checked in the screenshot's summary.
+# Under ASan the window runs without LeakSanitizer, as viewer_window and cli_render_view_window
+# do (tests/CMakeLists.txt): the GL driver GLFW loads under Xvfb leaks a few allocations in
+# <unknown module> frames that no suppression can name (docs/hardening.md).
+window_asan="${ASAN_OPTIONS:-}${ASAN_OPTIONS:+:}detect_leaks=0"
 if [ -n "${DISPLAY:-}" ]; then
   view() {  # view NAME KEYS
-    "$ffvo" view "$run" --frames 2 --width 640 --height 360 --keys "$2" --screenshot-at-exit "$tmp/$1.png" \
+    ASAN_OPTIONS="$window_asan" "$ffvo" view "$run" --frames 2 --width 640 --height 360 --keys "$2" --screenshot-at-exit "$tmp/$1.png" \
       > "$tmp/$1.out" 2> "$tmp/$1.err" || { cat "$tmp/$1.out" "$tmp/$1.err"; fail "view --keys $2"; }
   }
   view v_next "]]"   # the first ] shows chunk 0 alone, the second chunk 1
@@ -94,7 +98,7 @@ if [ -n "${DISPLAY:-}" ]; then
   [ "$(px v_all "chunk 3")" -gt 50 ] || fail "view ]A: not all chunks"
   # W without postopt.json: the message, and the window goes on showing what it showed.
   cp -r "$run" "$tmp/nopost"; rm "$tmp/nopost/postopt.json"
-  "$ffvo" view "$tmp/nopost" --frames 2 --width 320 --height 180 --keys W --screenshot-at-exit "$tmp/np.png" \
+  ASAN_OPTIONS="$window_asan" "$ffvo" view "$tmp/nopost" --frames 2 --width 320 --height 180 --keys W --screenshot-at-exit "$tmp/np.png" \
     > "$tmp/np.out" 2> "$tmp/np.err" || { cat "$tmp/np.err"; fail "view --keys W without postopt.json exited"; }
   grep -q "postopt.json: missing: --worst needs" "$tmp/np.err" || { cat "$tmp/np.err"; fail "view W: no message"; }
   [ "$(px np "chunk 0")" -gt 20 ] || fail "view W without postopt.json: the picture changed"
