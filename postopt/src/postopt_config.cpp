@@ -95,4 +95,12 @@ void write_postopt_outputs(const std::string& dir, const Trajectory& poses, cons
   write_file_atomic(dir + "/report.json", report.to_json().dump(1) + "\n");
 }
 
+PostoptOptions default_postopt_options() {
+  return postopt_options_from([](const std::string& name) -> std::string {
+    for (const FlagSpec& f : postopt_flags())
+      if (name == f.name) return f.def;
+    return "";
+  });
+}
+
 }  // namespace ffvo::postopt

@@ -220,9 +220,6 @@ int cmd_run(int argc, char** argv) {
   po.expected_frames = online ? 0 : src->size();
   po.resume = a.has("resume");
   po.source_description = src->description();
-  // The pose head and units are part of what a chunk holds: a --resume with others is refused
-  // (the store compares this text) instead of mixing two kinds of chunks.
-  po.model_description = model_path + " [pose head " + a.str("pose-head") + ", units " + a.str("pose-units") + "]";
   po.postopt = postopt::postopt_options_from([&](const std::string& n) -> std::string {
     for (const postopt::FlagSpec& f : postopt::postopt_flags())
       if (n == f.name) {

@@ -17,7 +17,6 @@
 
 #include "arrays.h"
 #include "bindings.h"
-#include "ffvo/postopt/postopt_config.h"
 #include "ffvo/runtime/error.h"
 #include "pipeline_results.h"
 
@@ -25,16 +24,6 @@ namespace ffvo::python {
 namespace {
 
 thread_local bool t_in_callback = false;  // this thread is running a pipeline's chunk callback
-
-// The back end's options exactly as `ffvo run` builds them from its flags' defaults, so that the
-// bindings and the CLI give the same poses (postopt/postopt_config.h).
-postopt::PostoptOptions cli_default_postopt() {
-  return postopt::postopt_options_from([](const std::string& name) -> std::string {
-    for (const postopt::FlagSpec& f : postopt::postopt_flags())
-      if (name == f.name) return f.def;
-    return "";
-  });
-}
 
 class PyPipeline;
 std::set<PyPipeline*>& live() {  // under the GIL; closed at interpreter exit
@@ -161,8 +150,7 @@ std::unique_ptr<PyPipeline> make_pipeline(const py::object& model_path, const py
   o.expected_frames = expected_frames;
   o.resume = resume;
   o.source_description = "frames pushed through ffvo.Pipeline (Python)";
-  o.postopt = cli_default_postopt();
-  o.postopt.loops = loops;
+  o.postopt.loops = loops;  // the rest: the CLI's flag defaults (PipelineOptions)
   o.voxel = voxel;
   o.edge_filter = edge_filter;
   o.max_pending_chunks = max_pending_chunks;

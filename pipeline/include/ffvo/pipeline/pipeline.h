@@ -30,6 +30,7 @@
 #include "ffvo/map/cloud.h"
 #include "ffvo/model/run_settings.h"
 #include "ffvo/postopt/post_optimizer.h"
+#include "ffvo/postopt/postopt_config.h"
 #include "ffvo/postopt/sim3.h"
 #include "ffvo/postopt/trajectory_io.h"
 #include "ffvo/runtime/json.h"
@@ -80,8 +81,9 @@ struct PipelineOptions {
   // is refused instead of mixing two kinds of chunks. Empty: made from pose_head / units.
   std::string model_description;
 
-  // ---- back end (postopt/post_optimizer.h; every field there has its default)
-  postopt::PostoptOptions postopt;  // postopt.loops = false skips loop detection and closure
+  // ---- back end (postopt/post_optimizer.h): the CLI's flag defaults (postopt_config.h), so a
+  // program and `ffvo run` give the same poses; postopt.loops = false skips loop closure.
+  postopt::PostoptOptions postopt = postopt::default_postopt_options();
 
   // ---- map (fuse_map())
   double voxel = 0;        // voxel edge in output units; 0: 1/100 of the first chunk's median depth

@@ -19,6 +19,8 @@ const std::vector<FlagSpec>& postopt_flags();
 // `get(name)` returns the flag's value as text (its default when not given). Throws ffvo::Error
 // naming the flag on a malformed or out-of-range value.
 PostoptOptions postopt_options_from(const std::function<std::string(const std::string&)>& get);
+// Every flag at its default: what `ffvo run` and `ffvo postopt` use when given none.
+PostoptOptions default_postopt_options();
 
 // DIR/poses_kitti.txt (camera-to-world, one frame per line), DIR/chunk_sim3.json (per chunk the
 // Sim(3) from its gauge to the world: what map/ applies to that chunk's point maps), and
