@@ -102,6 +102,15 @@ if(NOT FFVO_RUNTIME_ONLY)
     # 77: the script needs ../shared and this clone has none (tests/common/needs_shared.sh).
     set_tests_properties(cli_${n} PROPERTIES SKIP_RETURN_CODE 77)
   endforeach()
+  # The evaluations that run the shipped network over whole drives (hundreds of frames, 30-100 s
+  # in Release, 3-9 min each under ASan) carry the label long_e2e: the sanitizer stage leaves them
+  # out (tools/ci/sanitizers.sh), since every command they chain (synth, run, postopt, eval) also
+  # runs under ASan in the shorter cli_* tests; the README's test command runs them all.
+  foreach(t cli_loops_rendered cli_fleet_ray cli_eval_real)
+    if(TEST ${t})
+      set_tests_properties(${t} PROPERTIES LABELS long_e2e)
+    endif()
+  endforeach()
 endif()
 
 # Under ASan, the two tests that open a GLFW window run without LeakSanitizer: the GL driver that

@@ -5,14 +5,18 @@
 #      which is where the thread pool and the multi-threaded kernels live.
 # Both builds are Debug with -O1: asserts stay on (they catch bugs), and -O1 is the level the
 # sanitizer docs recommend (-O0 makes the model tests several times slower for no extra findings).
-# Benchmarks are not built (the suite does not need them). Exits non-zero on any finding.
+# -g1 (line tables only) is all a sanitizer report needs for file:line stacks, and compiles and
+# links faster than -g. Benchmarks are not built (the suite does not need them). The ASan run
+# leaves out the tests labelled long_e2e (whole-drive evaluations whose commands the shorter
+# cli_* tests also run under ASan; tests/CMakeLists.txt), 16 of its 38 summed test minutes in the last pre-check.
+# Exits non-zero on any finding.
 # Usage: bash tools/ci/sanitizers.sh [asan|tsan]   (default: both)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 root=$(pwd)
 jobs="${FFVO_JOBS:-2}"
 what="${1:-all}"
-opt=(-DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g" "-DCMAKE_C_FLAGS_DEBUG=-O1 -g"
+opt=(-DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" "-DCMAKE_C_FLAGS_DEBUG=-O1 -g1"
      -DFFVO_BUILD_BENCH=OFF)
 
 # halt_on_error / abort: a report must fail the test that produced it, not scroll past.
@@ -26,7 +30,7 @@ if [ "$what" = all ] || [ "$what" = asan ]; then
   cmake --build build-asan -j"$jobs"
   # The window-backend test needs an X server (as in tools/run_tests.sh).
   (cd build-asan &&
-   xvfb-run -a -s "-screen 0 1024x768x24 -noreset" ctest --output-on-failure -j"$jobs" --timeout 1800)
+   xvfb-run -a -s "-screen 0 1024x768x24 -noreset" ctest --output-on-failure -j"$jobs" --timeout 1800 -LE long_e2e)
 fi
 
 if [ "$what" = all ] || [ "$what" = tsan ]; then
