@@ -151,7 +151,10 @@ void check_written(const std::string& path, const std::string& tmp, const std::s
 // Open3D 0.16's PLY reader (rply) dereferences a null name for a "property" line without a type
 // and a name: `ffvo render --cloud` died with SIGSEGV (found by fuzz/fuzz_cloud). So every
 // property line must be "property TYPE NAME" or "property list TYPE TYPE NAME" with known types,
-// and the header's other lines than comments printable ASCII.
+// and the header's other lines than comments printable ASCII. The vertex element must have x, y
+// and z, and red, green and blue all or none: Open3D fills a missing one with uninitialised
+// memory instead of refusing the file (valgrind on fuzz_cloud's corpus), i.e. silently wrong
+// points. No property name twice in an element.
 void check_ply_header(const std::string& path) {
   static const char* const kTypes[] = {"char", "uchar", "int8", "uint8", "short", "ushort", "int16",
                                        "uint16", "int", "uint", "int32", "uint32", "float", "float32",
@@ -163,6 +166,16 @@ void check_ply_header(const std::string& path) {
   };
   std::ifstream in(path, std::ios::binary);
   std::string line;
+  bool in_vertex = false;
+  std::vector<std::string> vertex_props, element_props;
+  auto check_vertex = [&] {
+    auto has = [&](const char* n) { return std::find(vertex_props.begin(), vertex_props.end(), n) != vertex_props.end(); };
+    for (const char* n : {"x", "y", "z"})
+      if (!has(n)) throw file_error(path, std::string("PLY header: the vertex element has no property '") + n + "'");
+    const int colours = has("red") + has("green") + has("blue");
+    if (colours != 0 && colours != 3)
+      throw file_error(path, "PLY header: the vertex element has some of red, green, blue but not all three");
+  };
   for (int k = 1; k <= 1024 && std::getline(in, line); ++k) {
     // rply reads header words with signed chars: a byte above 127 in a name gave a negative
     // memmove size and SIGSEGV (fuzz_cloud, 5th run). A PLY header is ASCII.
@@ -174,7 +187,14 @@ void check_ply_header(const std::string& path) {
     std::vector<std::string> w;
     for (std::string t; ss >> t;) w.push_back(t);
     if (w.empty() || w[0] != "property") {
-      if (!w.empty() && w[0] == "end_header") return;
+      if (!w.empty() && w[0] == "element") {
+        in_vertex = w.size() >= 2 && w[1] == "vertex";
+        element_props.clear();
+      }
+      if (!w.empty() && w[0] == "end_header") {
+        check_vertex();
+        return;
+      }
       continue;
     }
     const bool ok = w.size() >= 2 && w[1] == "list"
@@ -182,6 +202,11 @@ void check_ply_header(const std::string& path) {
                         : w.size() == 3 && known(w[1]);
     if (!ok) throw file_error(path, "PLY header line " + std::to_string(k) + ": '" + line +
                                         "' is not 'property TYPE NAME' with a known type");
+    const std::string& name = w.back();
+    if (std::find(element_props.begin(), element_props.end(), name) != element_props.end())
+      throw file_error(path, "PLY header line " + std::to_string(k) + ": property '" + name + "' appears twice");
+    element_props.push_back(name);
+    if (in_vertex) vertex_props.push_back(name);
   }
 }
 
@@ -209,12 +234,22 @@ void check_pcd_header(const std::string& path, uint64_t file_bytes) {
     }
     return v;
   };
+  // Open3D takes the last of a repeated header line, this check would count them all: a key
+  // twice is an error. FIELDS must name x, y and z (else Open3D leaves them uninitialised).
+  std::vector<std::string> keys, fields;
   for (int k = 0; k < 64 && data.empty() && std::getline(in, line); ++k) {
     std::istringstream ss(line);
     std::string key;
     if (!(ss >> key) || key[0] == '#') continue;
+    for (unsigned char ch : line)  // as in a PLY header: field names reach Open3D's tensor names
+      if ((ch < 0x20 && ch != '\t' && ch != '\r') || ch > 0x7e) throw fail(key + " line is not printable ASCII");
+    if (std::find(keys.begin(), keys.end(), key) != keys.end()) throw fail(key + " appears twice");
+    keys.push_back(key);
     if (key == "FIELDS") {
-      for (std::string w; ss >> w;) ++n_fields;
+      for (std::string w; ss >> w; ++n_fields) {
+        if (std::find(fields.begin(), fields.end(), w) != fields.end()) throw fail("field '" + w + "' appears twice");
+        fields.push_back(w);
+      }
     } else if (key == "TYPE") {
       for (std::string w; ss >> w;) ++n_types;
     } else if (key == "SIZE") {
@@ -230,6 +265,11 @@ void check_pcd_header(const std::string& path, uint64_t file_bytes) {
     }
   }
   if (data.empty()) throw fail("no DATA line");
+  if (data != "ascii" && data != "binary" && data != "binary_compressed")
+    throw fail("DATA '" + data + "' is not ascii, binary or binary_compressed");
+  for (const char* axis : {"x", "y", "z"})
+    if (std::find(fields.begin(), fields.end(), axis) == fields.end())
+      throw fail(std::string("FIELDS has no '") + axis + "'");
   if (n_fields == 0 || sizes.size() != n_fields || n_types != n_fields ||
       (!counts.empty() && counts.size() != n_fields))
     throw fail("FIELDS, SIZE, TYPE and COUNT must list the same number of fields");
@@ -251,6 +291,27 @@ void check_pcd_header(const std::string& path, uint64_t file_bytes) {
   if (uint64_t(points) > room)
     throw fail("declares " + std::to_string(points) + " points, more than its " + std::to_string(rest) +
                " bytes of " + data + " data can hold");
+  // Open3D leaves the values of ASCII lines it cannot parse, and of lines missing at the end,
+  // uninitialised (valgrind over fuzz_cloud's corpus): each of the first POINTS data lines must
+  // hold exactly the header's number of values, all numbers.
+  if (data == "ascii") {
+    std::string row;
+    for (int64_t i = 0; i < points; ++i) {
+      if (!std::getline(in, row))
+        throw fail("declares " + std::to_string(points) + " points, the ASCII data has " + std::to_string(i));
+      std::istringstream ss(row);
+      uint64_t got = 0;
+      for (std::string w; ss >> w; ++got) {
+        char* end = nullptr;
+        std::strtod(w.c_str(), &end);
+        if (end == w.c_str() || *end)
+          throw fail("ASCII data row " + std::to_string(i + 1) + ": '" + w + "' is not a number");
+      }
+      if (got != values)
+        throw fail("ASCII data row " + std::to_string(i + 1) + " has " + std::to_string(got) + " values, not " +
+                   std::to_string(values));
+    }
+  }
 }
 
 // Open3D reports some malformed files (an unknown PCD field type, a bad count) by throwing

@@ -188,3 +188,66 @@ TEST(CloudIo, PcdHeaderMustDeclareWhatTheFileHolds) {
   std::remove(pcd.c_str());
   std::remove(ply.c_str());
 }
+
+// Open3D reads a PLY without z, or with some colour channels, and a PCD with repeated header lines
+// or without z, and fills what is missing with uninitialised memory (valgrind over fuzz_cloud's
+// corpus): silently wrong points. Each is an error naming the file.
+TEST(CloudIo, MissingOrRepeatedFieldsAreErrors) {
+  const std::string ply = temp_path("fields.ply");
+  auto ply_with = [](const std::string& props, int record_bytes) {
+    return "ply\nformat binary_little_endian 1.0\nelement vertex 1\n" + props + "end_header\n" +
+           std::string(size_t(record_bytes), '\0');
+  };
+  const std::pair<std::string, std::string> ply_cases[] = {
+      {ply_with("property float x\nproperty float y\n", 8), "no property 'z'"},
+      {ply_with("property float x\nproperty int32 y\nproperty uchar red\n", 9), "no property 'z'"},
+      {ply_with("property float x\nproperty float y\nproperty float z\nproperty uchar green\nproperty uchar blue\n", 14),
+       "not all three"},
+      {ply_with("property float x\nproperty float y\nproperty float z\nproperty float y\n", 16), "'y' appears twice"},
+  };
+  for (const auto& c : ply_cases) {
+    std::ofstream(ply, std::ios::binary) << c.first;
+    try {
+      read_cloud(ply);
+      ADD_FAILURE() << "no error for: " << c.first;
+    } catch (const ffvo::Error& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find(ply), std::string::npos) << m;
+      EXPECT_NE(m.find(c.second), std::string::npos) << m;
+    }
+  }
+  const std::string pcd = temp_path("fields.pcd");
+  const std::string tail = "WIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n";
+  const std::pair<std::string, std::string> pcd_cases[] = {
+      {"FIELDS x y\nSIZE 4 4\nTYPE F F\n" + tail, "FIELDS has no 'z'"},
+      {"FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nFIELDS x y z\n" + tail, "FIELDS appears twice"},
+      {"FIELDS x y z\nSIZE 4 4 4\nSIZE 4 4 4\nTYPE F F F\n" + tail, "SIZE appears twice"},
+      {"FIELDS x y x\nSIZE 4 4 4\nTYPE F F F\n" + tail, "field 'x' appears twice"},
+      {"FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n1 2 3\n4 5 6pl\n",
+       "row 2: '6pl' is not a number"},
+      {"FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n1 2 3\n4 5\n", "row 2 has 2 values"},
+      {"FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA ascii\n1 2 3\n4 5 6\n1 2 3 4 5 6 7 8 9",
+       "row 3 has 9 values"},
+      {"FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA binaxry\n123456789012", "DATA 'binaxry'"},
+      {"FIELDS x y z \x8e\nSIZE 4 4 4 4\nTYPE F F F F\n" + tail, "not printable ASCII"},
+  };
+  for (const auto& c : pcd_cases) {
+    std::ofstream(pcd, std::ios::binary) << "# .PCD v0.7\nVERSION 0.7\n" << c.first;
+    try {
+      read_cloud(pcd);
+      ADD_FAILURE() << "no error for: " << c.first;
+    } catch (const ffvo::Error& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find(pcd), std::string::npos) << m;
+      EXPECT_NE(m.find(c.second), std::string::npos) << m;
+    }
+  }
+  // The round trip of what write_cloud writes still reads (x y z red green blue confidence frame).
+  Cloud c;
+  c.positions = {{1, 2, 3}};
+  c.colors = {{{10, 20, 30}}};
+  write_cloud(ply, c);
+  EXPECT_EQ(read_cloud(ply).positions[0], c.positions[0]);
+  std::remove(pcd.c_str());
+  std::remove(ply.c_str());
+}
