@@ -154,7 +154,7 @@ void check_written(const std::string& path, const std::string& tmp, const std::s
 // and the header's other lines than comments printable ASCII. The vertex element must have x, y
 // and z, and red, green and blue all or none: Open3D fills a missing one with uninitialised
 // memory instead of refusing the file (valgrind on fuzz_cloud's corpus), i.e. silently wrong
-// points. No property name twice in an element.
+// points. No property name twice in an element, no element twice (which one would Open3D read?).
 void check_ply_header(const std::string& path) {
   static const char* const kTypes[] = {"char", "uchar", "int8", "uint8", "short", "ushort", "int16",
                                        "uint16", "int", "uint", "int32", "uint32", "float", "float32",
@@ -167,7 +167,7 @@ void check_ply_header(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::string line;
   bool in_vertex = false;
-  std::vector<std::string> vertex_props, element_props;
+  std::vector<std::string> vertex_props, element_props, elements;
   auto check_vertex = [&] {
     auto has = [&](const char* n) { return std::find(vertex_props.begin(), vertex_props.end(), n) != vertex_props.end(); };
     for (const char* n : {"x", "y", "z"})
@@ -188,7 +188,11 @@ void check_ply_header(const std::string& path) {
     for (std::string t; ss >> t;) w.push_back(t);
     if (w.empty() || w[0] != "property") {
       if (!w.empty() && w[0] == "element") {
-        in_vertex = w.size() >= 2 && w[1] == "vertex";
+        const std::string name = w.size() >= 2 ? w[1] : "";
+        if (std::find(elements.begin(), elements.end(), name) != elements.end())
+          throw file_error(path, "PLY header line " + std::to_string(k) + ": element '" + name + "' appears twice");
+        elements.push_back(name);
+        in_vertex = name == "vertex";
         element_props.clear();
       }
       if (!w.empty() && w[0] == "end_header") {

@@ -204,6 +204,8 @@ TEST(CloudIo, MissingOrRepeatedFieldsAreErrors) {
       {ply_with("property float x\nproperty float y\nproperty float z\nproperty uchar green\nproperty uchar blue\n", 14),
        "not all three"},
       {ply_with("property float x\nproperty float y\nproperty float z\nproperty float y\n", 16), "'y' appears twice"},
+      {"ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+       "element vertex 2\nproperty float x\nend_header\n" + std::string(20, '\0'), "element 'vertex' appears twice"},
   };
   for (const auto& c : ply_cases) {
     std::ofstream(ply, std::ios::binary) << c.first;
