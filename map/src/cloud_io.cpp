@@ -148,6 +148,15 @@ void check_written(const std::string& path, const std::string& tmp, const std::s
                                "): disk full or a file-size limit?");
 }
 
+// Open3D names a point cloud's attribute tensors after the file's fields, and builds "positions"
+// from x y z, "colors" from red green blue / rgb and "normals" from nx ny nz / normal_*: a field
+// that is itself called one of those collides with the tensor being filled, and its ASCII PCD
+// reader then writes past the heap block (fuzz_cloud: glibc's "unaligned tcache chunk", ASan
+// CHECK failures in its quarantine; a "positions" field of N x 1 read as N x 3).
+bool open3d_reserved_name(const std::string& name) {
+  return name == "positions" || name == "colors" || name == "normals";
+}
+
 // Open3D 0.16's PLY reader (rply) dereferences a null name for a "property" line without a type
 // and a name: `ffvo render --cloud` died with SIGSEGV (found by fuzz/fuzz_cloud). So every
 // property line must be "property TYPE NAME" or "property list TYPE TYPE NAME" with known types,
@@ -207,6 +216,9 @@ void check_ply_header(const std::string& path) {
     if (!ok) throw file_error(path, "PLY header line " + std::to_string(k) + ": '" + line +
                                         "' is not 'property TYPE NAME' with a known type");
     const std::string& name = w.back();
+    if (in_vertex && open3d_reserved_name(name))
+      throw file_error(path, "PLY header line " + std::to_string(k) + ": a vertex property may not be called '" + name +
+                                 "' (Open3D's own attribute name)");
     if (std::find(element_props.begin(), element_props.end(), name) != element_props.end())
       throw file_error(path, "PLY header line " + std::to_string(k) + ": property '" + name + "' appears twice");
     element_props.push_back(name);
@@ -252,6 +264,7 @@ void check_pcd_header(const std::string& path, uint64_t file_bytes) {
     if (key == "FIELDS") {
       for (std::string w; ss >> w; ++n_fields) {
         if (std::find(fields.begin(), fields.end(), w) != fields.end()) throw fail("field '" + w + "' appears twice");
+        if (open3d_reserved_name(w)) throw fail("a field may not be called '" + w + "' (Open3D's own attribute name)");
         fields.push_back(w);
       }
     } else if (key == "TYPE") {
@@ -410,6 +423,18 @@ Cloud read_cloud(const std::string& path) {
   const core::Tensor pos = pc.GetPointPositions().To(core::Float32).Contiguous();
   const int64_t n = pos.GetLength();
   if (n == 0) throw file_error(path, "the cloud has no points");
+  // Open3D names its attributes after the file's fields, so a PCD field called "positions" or
+  // "colors" replaces the tensor it builds from x y z / rgb (fuzz_cloud: a 16 x 1 "positions",
+  // read as 16 x 3, overran the heap). Every attribute must have the shape it is read with.
+  auto check_shape = [&](const core::Tensor& t, const char* what, int64_t cols) {
+    const core::SizeVector sh = t.GetShape();
+    const bool ok = cols == 1 ? (sh.size() == 1 && sh[0] == n) || (sh.size() == 2 && sh[0] == n && sh[1] == 1)
+                              : sh.size() == 2 && sh[0] == n && sh[1] == cols;
+    if (!ok)
+      throw file_error(path, std::string("the ") + what + " read as a tensor of shape " + sh.ToString() +
+                                 ", not one row per point (a field named like one of Open3D's attributes?)");
+  };
+  check_shape(pos, "positions", 3);
   Cloud c;
   c.positions.resize(size_t(n));
   std::memcpy(c.positions.data(), pos.GetDataPtr(), size_t(n) * 3 * sizeof(float));
@@ -419,15 +444,18 @@ Cloud read_cloud(const std::string& path) {
     if (col.GetDtype() != core::UInt8)
       col = (col.To(core::Float32) * 255.0f + 0.5f).Clip(0, 255).To(core::UInt8);
     col = col.Contiguous();
+    check_shape(col, "colours", 3);
     c.colors.resize(size_t(n));
     std::memcpy(c.colors.data(), col.GetDataPtr(), size_t(n) * 3);
   }
   if (pc.HasPointAttr("confidence")) {
     const core::Tensor t = pc.GetPointAttr("confidence").To(core::Float32).Contiguous();
+    check_shape(t, "confidences", 1);
     c.confidence.assign(t.GetDataPtr<float>(), t.GetDataPtr<float>() + n);
   }
   if (pc.HasPointAttr("frame")) {
     const core::Tensor t = pc.GetPointAttr("frame").To(core::Int32).Contiguous();
+    check_shape(t, "frames", 1);
     c.frame.assign(t.GetDataPtr<int32_t>(), t.GetDataPtr<int32_t>() + n);
   }
   check_cloud(c, path);

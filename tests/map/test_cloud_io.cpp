@@ -204,6 +204,8 @@ TEST(CloudIo, MissingOrRepeatedFieldsAreErrors) {
       {ply_with("property float x\nproperty float y\nproperty float z\nproperty uchar green\nproperty uchar blue\n", 14),
        "not all three"},
       {ply_with("property float x\nproperty float y\nproperty float z\nproperty float y\n", 16), "'y' appears twice"},
+      {ply_with("property float x\nproperty float y\nproperty float z\nproperty float normals\n", 16),
+       "may not be called 'normals'"},
       {"ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
        "element vertex 2\nproperty float x\nend_header\n" + std::string(20, '\0'), "element 'vertex' appears twice"},
   };
@@ -232,6 +234,11 @@ TEST(CloudIo, MissingOrRepeatedFieldsAreErrors) {
        "row 3 has 9 values"},
       {"FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA binaxry\n123456789012", "DATA 'binaxry'"},
       {"FIELDS x y z \x8e\nSIZE 4 4 4 4\nTYPE F F F F\n" + tail, "not printable ASCII"},
+      // Open3D makes a field called "positions" its positions tensor (fuzz_cloud: a heap overrun).
+      {"FIELDS x y z positions\nSIZE 4 4 4 4\nTYPE F F F F\nWIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n1 2 3 4\n5 6 7 8\n",
+       "may not be called 'positions'"},
+      {"FIELDS x y z colors\nSIZE 4 4 4 4\nTYPE F F F F\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3 4\n",
+       "may not be called 'colors'"},
   };
   for (const auto& c : pcd_cases) {
     std::ofstream(pcd, std::ios::binary) << "# .PCD v0.7\nVERSION 0.7\n" << c.first;
