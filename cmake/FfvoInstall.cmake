@@ -6,7 +6,7 @@ include(GNUInstallDirs)
 set(FFVO_INSTALL_LIBS ffvo_runtime ffvo_quant ffvo_image_io ffvo_model ffvo_model_convert)
 set(FFVO_INSTALL_HEADER_DIRS runtime/include quant/include model/include)
 if(NOT FFVO_RUNTIME_ONLY)
-  list(APPEND FFVO_INSTALL_LIBS ffvo_pipeline ffvo_postopt ffvo_postopt_sim ffvo_map ffvo_map_synthetic ffvo_viewer ffvo_synth)
+  list(APPEND FFVO_INSTALL_LIBS ffvo_pipeline ffvo_postopt ffvo_postopt_sim ffvo_map_lod ffvo_map ffvo_map_synthetic ffvo_viewer ffvo_synth)
   list(APPEND FFVO_INSTALL_HEADER_DIRS pipeline/include postopt/include map/include viewer/include tools/synth/include)
 endif()
 

@@ -2,9 +2,10 @@
 # KITTI/TUM/EuRoC trajectory files, the CLI's image input path (PNG/JPEG decode, size rule,
 # resize; KITTI times.txt / TUM rgb.txt frame folders), the .ffc chunk files, the JSON schema
 # readers (chunks/manifest.json, the model config), PLY/PCD clouds (ffvo render --cloud, through
-# Open3D) and video files (the frame source through OpenCV/FFmpeg). How to run them, the seed
-# corpora and the runs: docs/hardening.md. CI builds them all and replays every committed corpus
-# fuzz/corpus_<name> (tools/ci/fuzz_replay.sh, from .ci/run).
+# Open3D), LOD folders (ffvo render --lod) and video files (the frame source through
+# OpenCV/FFmpeg). How to run them, the seed corpora and the runs: docs/hardening.md. CI builds
+# them all and replays every committed corpus fuzz/corpus_<name> (tools/ci/fuzz_replay.sh, from
+# .ci/run).
 # Not part of the default build. To use: configure with clang,
 #   CC=clang CXX=clang++ cmake -S . -B build-fuzz -DFFVO_RUNTIME_ONLY=ON -DFFVO_BUILD_FUZZ=ON
 # (the top-level CMakeLists.txt has: if(FFVO_BUILD_FUZZ) add_subdirectory(fuzz) endif())
@@ -40,6 +41,10 @@ ffvo_fuzz_target(fuzz_blob fuzz_blob.cpp ${FFVO_FUZZ_RUNTIME} ${R}/atomic_file.c
 ffvo_fuzz_target(fuzz_safetensors fuzz_safetensors.cpp ${FFVO_FUZZ_RUNTIME}
                  ${Q}/safetensors.cpp ${Q}/formats.cpp)
 ffvo_fuzz_target(fuzz_json fuzz_json.cpp ${FFVO_FUZZ_RUNTIME})
+# The LOD folder reader (`ffvo render --lod`): standard library + runtime only, like ffvo_map_lod.
+ffvo_fuzz_target(fuzz_lod fuzz_lod.cpp ${FFVO_FUZZ_RUNTIME} ${CMAKE_SOURCE_DIR}/map/src/lod_format.cpp
+                 ${CMAKE_SOURCE_DIR}/map/src/lod_octree.cpp)
+target_include_directories(fuzz_lod PRIVATE ${CMAKE_SOURCE_DIR}/map/include)
 
 # The CLI's input path and the trajectory files. libpng / libjpeg themselves are the system's
 # (not instrumented): the fuzzer covers our use of them, and ASan still sees our buffers.
@@ -98,4 +103,4 @@ target_link_libraries(fuzz_video PRIVATE PNG::PNG JPEG::JPEG ${OpenCV_LIBS})
 
 # Every target, for the CI replay (tools/ci/fuzz_replay.sh builds this one).
 add_custom_target(fuzz_all DEPENDS fuzz_blob fuzz_safetensors fuzz_json fuzz_trajectory fuzz_image
-                  fuzz_frame_source fuzz_chunk_file fuzz_manifest fuzz_cloud fuzz_video)
+                  fuzz_frame_source fuzz_chunk_file fuzz_manifest fuzz_cloud fuzz_video fuzz_lod)

@@ -14,6 +14,7 @@
 #include "args.h"
 #include "command.h"
 #include "ffvo/map/cloud_io.h"
+#include "ffvo/map/lod_cloud.h"
 #include "ffvo/model/model.h"
 #include "ffvo/pipeline/frame_source.h"
 #include "ffvo/pipeline/pipeline.h"
@@ -38,7 +39,8 @@ const char* kUsage =
     "INPUT is an image folder (natural sort), a KITTI sequence folder (image_2/ or image_0/), a TUM\n"
     "folder (rgb.txt) or a video file (mp4, avi, mkv, mov, webm). DIR receives poses_kitti.txt,\n"
     "poses_tum.txt, map.ply, map_topdown.png, chunks/, postopt.json, metrics.json (with --gt),\n"
-    "intrinsics.json, run_frames.json, manifest.json, sparse/0 with --colmap, depth/ with --depth.\n"
+    "intrinsics.json, run_frames.json, manifest.json, sparse/0 with --colmap, depth/ with --depth,\n"
+    "lod/ (the map's level-of-detail octree, for render/view --lod) with --lod.\n"
     "With --online the frames go through ffvo::Pipeline as a live feed would (the frame count is\n"
     "not told to it) and stdout gets one JSON line per completed chunk: its frames, their poses\n"
     "(KITTI rows, before loop closure) and the latency from its last frame in to its poses out,\n"
@@ -138,6 +140,7 @@ int cmd_run(int argc, char** argv) {
       .option("camera-height", "", "metres above the road: scale trajectory and map to metres (docs/exports.md)")
       .flag("colmap", "also write the COLMAP sparse model sparse/0 (ffvo export colmap)")
       .flag("depth", "also write per-frame depth and confidence maps to depth/ (ffvo export depth)")
+      .flag("lod", "also build lod/, the level-of-detail octree of map.ply (ffvo map lod), for render/view --lod")
       .flag("colmap-text", "with --colmap: the .txt files too")
       .flag("no-edge-filter", "keep pixels on depth / normal edges (pi3's edge filter is on by default)")
       .flag("no-loops", "skip loop detection and closure")
@@ -205,6 +208,7 @@ int cmd_run(int argc, char** argv) {
   if (online && a.has("resume")) throw Error("--online cannot --resume (a live feed does not replay); run without it");
   if (!(realtime >= 0) || !std::isfinite(realtime)) throw Error("--realtime: '" + a.str("realtime") + "' is not a rate");
   if (realtime > 0 && !online) throw Error("--realtime needs --online");
+  if (a.has("lod") && a.has("no-map")) throw Error("--lod builds from the fused map: not with --no-map");
   const long long live_loops = a.i("live-loops");
   if (live_loops < 0) throw Error("--live-loops: '" + a.str("live-loops") + "' is negative");
   if (a.str("pose-units") != "points" && a.str("pose-units") != "scene")
@@ -378,6 +382,15 @@ int cmd_run(int argc, char** argv) {
     summary["voxel"] = fr.voxel;
     log_info("map: %zu points (voxel %.3g), %s/map.ply, %s/map_topdown.png", fr.cloud.size(), fr.voxel,
              out.c_str(), out.c_str());
+    if (a.has("lod")) {
+      t = Clock::now();
+      map::LodBuilder lb(out + "/lod");
+      map::add_cloud(lb, fr.cloud, out + "/map.ply");
+      const map::LodBuildStats ls = lb.finish();
+      timings["lod_s"] = since(t);
+      log_info("map: %s/lod (%llu nodes, %u levels, %.1f MiB)", out.c_str(), (unsigned long long)ls.nodes,
+               ls.levels, double(ls.bytes) / (1024.0 * 1024.0));
+    }
   }
   timings["total_s"] = since(t_start);
 
