@@ -7,4 +7,5 @@ file(GLOB FFVO_VIEWER_SRC CONFIGURE_DEPENDS src/*.cpp)
 add_library(ffvo_viewer ${FFVO_VIEWER_SRC})
 target_include_directories(ffvo_viewer PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(ffvo_viewer PUBLIC ffvo_runtime ffvo_image_io PRIVATE glfw ${FFVO_OSMESA_LIB})
+# ffvo_map_lod (std + runtime only): the level-of-detail octree the viewer reads node by node.
+target_link_libraries(ffvo_viewer PUBLIC ffvo_runtime ffvo_image_io ffvo_map_lod PRIVATE glfw ${FFVO_OSMESA_LIB})

@@ -252,7 +252,12 @@ void build_overlay(const Scene& s, const Camera& c, const RenderOptions& opt,
       text.write(margin + w + 8.0 * ui, y, std::string(lo) + " TO " + hi, grey);
       y += text.line_height();
     }
-    if (stats.points_drawn < stats.points_total) {
+    if (stats.lod) {  // an octree: the drawn nodes' points of all the tree's
+      text.write(margin, y,
+                 "LOD: " + format_count(stats.points_drawn) + " OF " + format_count(stats.points_total) +
+                     " POINTS, " + std::to_string(stats.nodes_drawn) + " NODES",
+                 {{255, 210, 90}});
+    } else if (stats.points_drawn < stats.points_total) {
       const size_t every = (stats.points_total + stats.points_drawn - 1) / std::max<size_t>(1, stats.points_drawn);
       text.write(margin, y,
                  "LOD: EVERY " + std::to_string(every) + " POINTS, " + format_count(stats.points_drawn) +

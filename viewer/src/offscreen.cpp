@@ -93,4 +93,6 @@ Image OffscreenRenderer::render(const Camera& camera, const RenderOptions& opt,
   return read_image(impl_->ctx.gl(), camera.width, camera.height);
 }
 
+const RenderStats& OffscreenRenderer::stats() const { return impl_->renderer.stats(); }
+
 }  // namespace ffvo::viewer

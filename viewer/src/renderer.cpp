@@ -9,7 +9,10 @@
 #include "colour_map.h"
 #include "draw_lists.h"
 #include "edl_pass.h"
+#include "ffvo/map/lod_octree.h"
 #include "ffvo/runtime/error.h"
+#include "ffvo/viewer/lod_view.h"
+#include "lod_cache.h"
 
 namespace ffvo::viewer {
 
@@ -55,6 +58,8 @@ struct Renderer::Impl {
   size_t uploaded_budget = ~size_t(0);
   double ground_height = 0;
   std::unique_ptr<EdlPass> edl;  // made on first use
+  std::unique_ptr<LodCache> lod;  // a LOD scene's nodes on the GPU
+  std::vector<uint32_t> lod_drawn;  // resident nodes of the last selection
 
   void setup_attributes() {
     gl.EnableVertexAttribArray(0);
@@ -103,6 +108,7 @@ Renderer::Renderer(const gl::Functions& gl) : impl_(new Impl) {
 Renderer::~Renderer() {
   Impl& m = *impl_;
   m.free_chunks();
+  m.lod.reset();
   m.edl.reset();
   m.gl.DeleteBuffers(1, &m.dyn_vbo);
   m.gl.DeleteVertexArrays(1, &m.dyn_vao);
@@ -125,6 +131,9 @@ void Renderer::set_scene(const Scene& s, const RenderOptions& opt) {
     impl_->ground_height = lo < 1e300 ? lo : 0;
   }
   impl_->uploaded_budget = ~size_t(0);
+  impl_->lod.reset();
+  impl_->lod_drawn.clear();
+  if (s.lod) impl_->lod.reset(new LodCache(impl_->gl, *s.lod));
   update_points(opt);
 }
 
@@ -134,6 +143,21 @@ void Renderer::update_points(const RenderOptions& opt) {
   Impl& m = *impl_;
   if (m.uploaded_budget == opt.point_budget && m.uploaded_mode == opt.colour) return;
   const Scene& s = m.scene;
+  if (m.lod) {  // nodes are read by draw(); here only their colouring and the cap change
+    if (m.uploaded_mode != opt.colour || m.uploaded_budget == ~size_t(0)) {
+      m.lod->check_mode(opt.colour);      // before the sample's own, less helpful, complaint
+      m.range = colour_range(s, opt.colour);  // from the sample: the top levels of the tree
+      m.lod->set_colouring({opt.colour, m.range, s.up});
+    }
+    // Memory follows the budget: the selection plus half as much again of recently seen nodes.
+    m.lod->set_cap(opt.point_budget ? opt.point_budget + opt.point_budget / 2 : ~size_t(0));
+    m.uploaded_budget = opt.point_budget;
+    m.uploaded_mode = opt.colour;
+    stats_ = RenderStats{};
+    stats_.lod = true;
+    stats_.points_total = s.lod->info().points;
+    return;
+  }
   m.range = colour_range(s, opt.colour);
   m.free_chunks();
   const size_t n = s.points.count;
@@ -177,6 +201,26 @@ void Renderer::draw(const Camera& camera, const RenderOptions& opt) {
   Impl& m = *impl_;
   const gl::Functions& gl = m.gl;
   update_points(opt);
+  if (m.lod) {  // choose the nodes for this camera, read what is missing (up to the load budget)
+    LodSelectOptions so;
+    so.point_budget = opt.point_budget;
+    so.min_spacing_px = opt.lod_error_px > 0 ? opt.lod_error_px : opt.point_size;
+    const LodSelection sel = select_lod_nodes(m.scene.lod->info(), m.scene.lod->nodes(), camera, so);
+    m.lod->load(sel.nodes, opt.lod_load_points);
+    m.lod_drawn.clear();
+    size_t drawn = 0;
+    const std::vector<map::LodNode>& nodes = m.scene.lod->nodes();
+    for (uint32_t i : sel.nodes)
+      if (m.lod->resident(i)) m.lod_drawn.push_back(i), drawn += nodes[i].count;
+    stats_.points_drawn = drawn;
+    stats_.points_selected = sel.points;
+    stats_.nodes_selected = sel.nodes.size();
+    stats_.nodes_drawn = m.lod_drawn.size();
+    stats_.nodes_loaded = m.lod->loads();
+    stats_.nodes_cached = m.lod->nodes();
+    stats_.points_cached = m.lod->points();
+    stats_.peak_points_cached = m.lod->peak_points();
+  }
   gl.Viewport(0, 0, camera.width, camera.height);
   gl.ClearColor(opt.background[0] / 255.0f, opt.background[1] / 255.0f, opt.background[2] / 255.0f, 1.0f);
   gl.ClearDepth(1.0);
@@ -194,9 +238,11 @@ void Renderer::draw(const Camera& camera, const RenderOptions& opt) {
       gl.BindVertexArray(c.vao);
       gl.DrawArrays(GL_POINTS, 0, c.count);
     }
+    for (uint32_t i : m.lod_drawn) m.lod->draw(i);
   };
   // Eye-dome lighting needs the clip range to linearize depth; cameras made by hand may lack it.
-  const bool edl = opt.edl && opt.show_points && !m.chunks.empty() && camera.near > 0 && camera.far > camera.near;
+  const bool edl = opt.edl && opt.show_points && (!m.chunks.empty() || !m.lod_drawn.empty()) && camera.near > 0 &&
+                   camera.far > camera.near;
   if (edl) {  // points first, shaded into the bound framebuffer with their depth; lines after
     if (!m.edl) m.edl.reset(new EdlPass(gl));
     m.edl->begin(camera);

@@ -158,8 +158,12 @@ Camera WindowViewer::camera() const {
 void WindowViewer::render_frame() {
   glfwMakeContextCurrent(impl_->window);
   impl_->gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
-  impl_->renderer->draw(camera(), opt_);
+  RenderOptions o = opt_;
+  if (scene_.lod && !o.lod_load_points) o.lod_load_points = wopt_.lod_points_per_frame;
+  impl_->renderer->draw(camera(), o);
 }
+
+const RenderStats& WindowViewer::render_stats() const { return impl_->renderer->stats(); }
 
 Image WindowViewer::read_back_buffer() {
   glfwMakeContextCurrent(impl_->window);

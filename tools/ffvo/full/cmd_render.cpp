@@ -7,9 +7,12 @@
 // map::VoxelMap chunk by chunk:
 // the streaming-memory measurement).
 // A run folder as argument (`ffvo render RUN_DIR --inspect`, `ffvo view RUN_DIR`) draws its
-// chunks' aligned point maps instead (inspect_command.h).
+// chunks' aligned point maps instead (inspect_command.h). --lod DIR draws a level-of-detail
+// octree (`ffvo map lod`) out of core under the point budget instead of a cloud.
 #include <sys/resource.h>
+#include <sys/stat.h>
 
+#include <algorithm>
 #include <cctype>
 #include <chrono>
 #include <ctime>
@@ -24,6 +27,7 @@
 #include "command.h"
 #include "ffvo/map/cloud_io.h"
 #include "ffvo/map/frame_export.h"
+#include "ffvo/map/lod_octree.h"
 #include "ffvo/map/synthetic_cloud.h"
 #include "ffvo/map/synthetic_scene.h"
 #include "ffvo/map/voxel_map.h"
@@ -33,6 +37,7 @@
 #include "ffvo/runtime/json.h"
 #include "ffvo/viewer/camera.h"
 #include "ffvo/viewer/framing.h"
+#include "ffvo/viewer/lod_view.h"
 #include "ffvo/viewer/offscreen.h"
 #include "ffvo/viewer/window.h"
 #include "inspect_command.h"
@@ -153,7 +158,7 @@ map::Cloud fuse_synthetic_stream(const TrajectoryArrays& traj, const viewer::Vec
 
 // Whether lengths are metres: --metric / --units m, or, with --units auto, the "units" field of
 // the manifest.json that `ffvo run` writes next to map.ply ("metres" after --camera-height).
-bool input_is_metric(const Args& a) {
+bool input_is_metric(const Args& a, const std::string& lod_dir) {
   const std::string u = a.str("units");
   if (u != "auto" && u != "m" && u != "units") throw Error("--units must be auto, m or units, not '" + u + "'");
   if (a.has("metric")) {
@@ -161,7 +166,8 @@ bool input_is_metric(const Args& a) {
     return true;
   }
   if (u != "auto") return u == "m";
-  const std::string cloud = a.str("cloud");
+  std::string cloud = lod_dir.empty() ? a.str("cloud") : lod_dir;  // RUN/map.ply, RUN/lod: RUN/manifest.json
+  while (cloud.size() > 1 && cloud.back() == '/') cloud.pop_back();
   if (cloud.empty()) return false;
   const size_t slash = cloud.find_last_of('/');
   const std::string manifest = (slash == std::string::npos ? std::string(".") : cloud.substr(0, slash)) + "/manifest.json";
@@ -174,8 +180,34 @@ bool input_is_metric(const Args& a) {
   return units && units->is_string() && units->as_string() == "metres";
 }
 
+bool is_file(const std::string& path) {
+  struct stat st;
+  return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+}
+
+// --lod DIR: a LOD folder, or a run folder holding one in lod/ (`ffvo run --lod`, `ffvo map lod RUN_DIR`).
+// Anything else goes to the reader, whose error names the file it missed.
+std::string resolve_lod_dir(const std::string& dir) {
+  if (!is_file(dir + "/lod.json") && is_file(dir + "/lod/lod.json")) return dir + "/lod";
+  return dir;
+}
+
+// "median X ms, p90 Y ms (frames A-B)" of per-frame times in milliseconds over [from, to).
+std::string frame_time_stats(const std::vector<double>& ms, size_t from, size_t to) {
+  to = std::min(to, ms.size());
+  if (from >= to) return "no frames";
+  std::vector<double> v(ms.begin() + long(from), ms.begin() + long(to));
+  std::sort(v.begin(), v.end());
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "median %.1f ms, p90 %.1f ms (frames %zu-%zu)", v[v.size() / 2],
+                v[std::min(v.size() - 1, size_t(0.9 * double(v.size())))], from, to - 1);
+  return buf;
+}
+
 void add_options(Args& a, bool window) {
   a.option("cloud", "", "point cloud, .ply or .pcd")
+      .option("lod", "", "level-of-detail folder (ffvo map lod) or a run folder with lod/: drawn out of core "
+                         "under --max-points (default 5000000)")
       .option("traj", "", "estimated trajectory (camera-to-world poses)")
       .option("gt", "", "ground-truth trajectory")
       .option("traj-format", "auto", "auto, kitti, tum or euroc (for --traj and --gt)")
@@ -212,6 +244,8 @@ void add_options(Args& a, bool window) {
       .flag("metric", "the input is in metres (same as --units m)")
       .option("line-width", "", "trajectory line width, pixels (default: 3 per 1080 rows)")
       .option("max-points", "0", "point budget; above it every k-th point is drawn (the legend says so)")
+      .option("lod-error", "", "--lod: refine a node while its sample spacing is above this many pixels "
+                               "(default: the point size; smaller draws more points, up to the budget)")
       .option("frustums-every", "0", "a camera frustum every N poses (0: about 40 per trajectory)")
       .flag("no-frustums", "no camera frustums")
       .flag("no-trajectories", "no trajectory lines (the chase view still follows the first)")
@@ -224,7 +258,8 @@ void add_options(Args& a, bool window) {
         .option("frames", "0", "exit after this many frames (0: until closed)")
         .flag("play", "start the follow-camera playback")
         .option("screenshot-at-exit", "", "write the last frame to this PNG")
-        .option("keys", "", "press these keys first, e.g. ']]W' (letters, digits, [ and ] as on the keyboard; scripted use)");
+        .option("keys", "", "press these keys first, e.g. ']]W' (letters, digits, [ and ] as on the keyboard; scripted use)")
+        .flag("bench", "with --frames N: frame times (median, p90) with the view still, then moving; peak RSS");
   else
     a.option("out", "", "output PNG").flag("bench", "print a timing breakdown and the peak RSS")
         .option("video", "", "fly-through video (.mp4, .mov, .mkv or .avi) instead of a PNG: chase or orbit view")
@@ -237,7 +272,7 @@ void add_options(Args& a, bool window) {
 
 int render_or_view(int argc, char** argv, bool window) {
   const char* name = window ? "view" : "render";
-  Args a(window ? "usage: ffvo view [--cloud FILE] [--traj FILE] [--gt FILE] [options]\n"
+  Args a(window ? "usage: ffvo view [--cloud FILE | --lod DIR] [--traj FILE] [--gt FILE] [options]\n"
                   "       ffvo view RUN_DIR [--chunks A:B] [--inspect-frames A:B] [--worst] [--color chunk] [options]\n"
                   "Opens a window (needs an X server) on a point cloud and trajectories, or on the aligned\n"
                   "point maps of a finished `ffvo run` folder. Keys: 1-6 colour (rgb, height, confidence,\n"
@@ -246,7 +281,7 @@ int render_or_view(int argc, char** argv, bool window) {
                   "R reset, ESC quit; drag orbits/pans, wheel zooms. On a run folder also: ] or PAGE DOWN\n"
                   "next chunk (alone), [ or PAGE UP previous chunk, A all chosen chunks / one, W the chunk\n"
                   "pair with the worst alignment."
-                : "usage: ffvo render --out FILE.png|--video FILE.mp4 [--cloud FILE] [--traj FILE] [--gt FILE] [options]\n"
+                : "usage: ffvo render --out FILE.png|--video FILE.mp4 [--cloud FILE | --lod DIR] [--traj FILE] [--gt FILE] [options]\n"
                   "       ffvo render RUN_DIR --inspect --out FILE.png [--chunks A:B] [--inspect-frames A:B] [--worst]\n"
                   "Renders a point cloud and trajectories offscreen (OSMesa, no display needed) to a PNG,\n"
                   "or with --video OUT.mp4 to a chase (or --view orbit) fly-through along the trajectory.\n"
@@ -263,8 +298,8 @@ int render_or_view(int argc, char** argv, bool window) {
   if (!inspect && (a.has("chunks") || a.has("inspect-frames") || a.has("worst")))
     throw Error(std::string(name) + ": --chunks, --inspect-frames and --worst need a run folder (ffvo " + name + " RUN_DIR)");
   if (inspect && (!a.str("cloud").empty() || !a.str("traj").empty() || !a.str("gt").empty() || a.has("synth-points") ||
-                  a.has("synth-stream")))
-    throw Error(std::string(name) + ": a run folder brings its own points and poses; drop --cloud/--traj/--gt/--synth-*");
+                  a.has("synth-stream") || a.has("lod")))
+    throw Error(std::string(name) + ": a run folder brings its own points and poses; drop --cloud/--lod/--traj/--gt/--synth-*");
   const auto t_start = Clock::now();
   const double cpu_start = cpu_seconds();
   const std::string out = window ? "" : a.str("out");
@@ -282,8 +317,10 @@ int render_or_view(int argc, char** argv, bool window) {
   const TrajectoryArrays& first = !est.poses.empty() ? est : gt;
 
   map::Cloud cloud;
-  const int n_sources = !a.str("cloud").empty() + a.has("synth-points") + a.has("synth-stream");
-  if (n_sources > 1) throw Error("use one of --cloud, --synth-points and --synth-stream");
+  const int n_sources = !a.str("cloud").empty() + a.has("synth-points") + a.has("synth-stream") + a.has("lod");
+  if (n_sources > 1) throw Error("use one of --cloud, --lod, --synth-points and --synth-stream");
+  if (a.has("lod") && (a.has("sor") || a.has("save-cloud")))
+    throw Error("--sor and --save-cloud need the whole cloud (--cloud), not --lod");
   if (!a.str("export-frames").empty() && !a.has("synth-stream"))
     throw Error("--export-frames needs --synth-stream (frames exist only in the stream)");
   viewer::Vec3 up{0, 0, 1};
@@ -320,6 +357,15 @@ int render_or_view(int argc, char** argv, bool window) {
     map::write_cloud(a.str("save-cloud"), cloud);
     std::printf("wrote %s (%zu points)\n", a.str("save-cloud").c_str(), cloud.size());
   }
+  // The octree stays on disk; only its top levels are read here, as the points that frame the
+  // views and set the colour range; draws read the nodes they need.
+  std::unique_ptr<map::LodOctree> lod;
+  viewer::LodSample lod_points;
+  const std::string lod_dir = a.has("lod") ? resolve_lod_dir(a.str("lod")) : "";
+  if (!lod_dir.empty()) {
+    lod.reset(new map::LodOctree(lod_dir));
+    lod_points = viewer::lod_sample(*lod);
+  }
   const double load_s = since(t_start);
   const double load_cpu = cpu_seconds() - cpu_start;
 
@@ -337,6 +383,10 @@ int render_or_view(int argc, char** argv, bool window) {
     scene.points.confidence = cloud.confidence.empty() ? nullptr : cloud.confidence.data();
     scene.points.frame = cloud.frame.empty() ? nullptr : cloud.frame.data();
   }
+  if (lod) {
+    scene.points = lod_points.view();
+    scene.lod = lod.get();
+  }
   auto add_traj = [&](const TrajectoryArrays& t, std::array<uint8_t, 3> rgb, const char* label) {
     if (t.poses.empty()) return;
     viewer::TrajectoryView v;
@@ -349,16 +399,22 @@ int render_or_view(int argc, char** argv, bool window) {
   };
   add_traj(est, viewer::kEstimateColour, "ESTIMATE");
   add_traj(gt, viewer::kGroundTruthColour, "GROUND TRUTH");
-  viewer::check_scene(scene, session ? a.positional()[0] : a.str("cloud").empty() ? "input" : a.str("cloud"));
+  viewer::check_scene(scene, session ? a.positional()[0]
+                             : lod  ? lod_dir
+                             : a.str("cloud").empty() ? "input" : a.str("cloud"));
 
   viewer::RenderOptions opt;
   opt.colour = viewer::parse_colour_mode(session && !a.has("color") ? "chunk" : a.str("color"));
   if (session && a.has("worst") && !a.has("color")) opt.colour = viewer::ColourMode::kChunk;
+  if (lod && (opt.colour == viewer::ColourMode::kFrame || opt.colour == viewer::ColourMode::kChunk))
+    throw Error(std::string("colour by ") + viewer::colour_mode_name(opt.colour) +
+                " needs the full cloud (--cloud), not --lod (a LOD stores no per-point " +
+                viewer::colour_mode_name(opt.colour) + " index)");
   const bool auto_point_size = a.str("point-size") == "auto";
   opt.point_size = auto_point_size ? 1.0f : float(a.f("point-size"));
   if (!(opt.point_size >= 1 && opt.point_size <= 64)) throw Error("--point-size must be in 1..64 or auto");
   opt.metric = session ? (a.has("metric") || a.str("units") == "m" || (a.str("units") == "auto" && session->run.frames.metric))
-                      : input_is_metric(a);
+                      : input_is_metric(a, lod_dir);
   if (a.has("edl") && a.has("no-edl")) throw Error("--edl and --no-edl contradict each other");
   const bool uncoloured = opt.colour == viewer::ColourMode::kMono ||
                           (opt.colour == viewer::ColourMode::kRgb && !scene.points.rgb);
@@ -370,9 +426,17 @@ int render_or_view(int argc, char** argv, bool window) {
   const int width = a.i("width"), height = a.i("height");
   opt.line_width = a.str("line-width").empty() ? float(std::max(2.0, 3.0 * height / 1080.0))
                                                : float(a.f("line-width"));
-  const long long budget = a.i("max-points");
+  const long long budget = lod && !a.has("max-points") ? 5000000 : a.i("max-points");
   if (budget < 0) throw Error("--max-points must not be negative");
   opt.point_budget = session ? 0 : size_t(budget);  // inspecting: the budget applied when loading
+  if (a.has("lod-error")) {
+    if (!lod) throw Error("--lod-error needs --lod");
+    opt.lod_error_px = float(a.f("lod-error"));
+    if (!(opt.lod_error_px > 0 && opt.lod_error_px <= 64)) throw Error("--lod-error must be in (0, 64] pixels");
+  }
+  // What the automatic point size expects to be drawn: the budget, or every point (a LOD: of the tree).
+  const size_t points_total = lod ? size_t(lod->info().points) : scene.points.count;
+  const size_t expect_drawn = opt.point_budget ? std::min(opt.point_budget, points_total) : points_total;
   const int every = a.i("frustums-every");
   if (every < 0) throw Error("--frustums-every must not be negative");
   opt.frustum_every = size_t(every);
@@ -394,12 +458,9 @@ int render_or_view(int argc, char** argv, bool window) {
     w.view = view == "top" ? viewer::ViewMode::kTopDown : view == "chase" ? viewer::ViewMode::kChase
              : view == "orbit" ? viewer::ViewMode::kOrbit
                                : throw Error("--view must be top, chase or orbit, not '" + view + "'");
-    if (auto_point_size) {  // sized for the fitted orbit, the view with the most on screen
-      const size_t drawn = opt.point_budget && scene.points.count > opt.point_budget ? opt.point_budget
-                                                                                     : scene.points.count;
+    if (auto_point_size)  // sized for the fitted orbit, the view with the most on screen
       opt.point_size = viewer::auto_point_size(
-          scene, viewer::orbit_camera(scene, viewer::orbit_fit(scene), width, height), drawn);
-    }
+          scene, viewer::orbit_camera(scene, viewer::orbit_fit(scene), width, height), expect_drawn);
     viewer::WindowViewer v(scene, opt, w);
     if (session) v.set_key_handler(inspect_keys(session.get()));
     for (char ch : a.str("keys")) {  // GLFW codes of letters, digits, [ and ] are their upper-case ASCII
@@ -411,8 +472,42 @@ int render_or_view(int argc, char** argv, bool window) {
     for (int k = 0; k < frame; ++k) v.key(262 /* GLFW_KEY_RIGHT */);
     if (a.has("play")) v.key(32 /* GLFW_KEY_SPACE */);
     const int frames = a.i("frames");
-    for (int k = 0; frames <= 0 || k < frames; ++k)
-      if (!v.step()) break;
+    if (a.has("bench") && frames < 4) throw Error("view --bench needs --frames N (at least 4)");
+    // --bench: the first half of the frames with the view still (timed once the picture is
+    // complete: a LOD loads a little each frame), the second half moving (chase: one pose a
+    // frame; orbit: 2 degrees a frame; top: a pan of 1 % of the width a frame), each frame timed
+    // around step().
+    std::vector<double> frame_ms;
+    size_t complete_at = 0;  // first frame that drew every node it selected
+    bool complete = false;
+    for (int k = 0; frames <= 0 || k < frames; ++k) {
+      if (a.has("bench") && k >= frames / 2) {
+        if (v.view_mode() == viewer::ViewMode::kChase) v.key(262 /* GLFW_KEY_RIGHT */);
+        else v.drag(v.view_mode() == viewer::ViewMode::kOrbit ? 6.67 : width / 100.0, 0, false);
+      }
+      const auto t0 = Clock::now();
+      const bool open = v.step();
+      frame_ms.push_back(1000 * since(t0));
+      if (!complete && v.render_stats().nodes_drawn == v.render_stats().nodes_selected)
+        complete = true, complete_at = size_t(k);
+      if (!open) break;
+    }
+    if (a.has("bench")) {
+      const size_t half = size_t(frames) / 2;
+      const size_t still_from = std::max(size_t(frames) / 10, complete ? complete_at + 1 : half);
+      const viewer::RenderStats& st = v.render_stats();
+      std::printf("bench: window %dx%d, %zu frames, point size %g: picture complete after %s frames; still %s; "
+                  "moving %s; %zu of %zu points drawn",
+                  width, height, frame_ms.size(), opt.point_size,
+                  complete ? std::to_string(complete_at + 1).c_str() : "more than all",
+                  frame_time_stats(frame_ms, still_from, half).c_str(),
+                  frame_time_stats(frame_ms, half, frame_ms.size()).c_str(), st.points_drawn, st.points_total);
+      if (st.lod)
+        std::printf(", nodes: %zu drawn of %zu selected, %zu loaded, %zu cached (%zu points, peak %zu)",
+                    st.nodes_drawn, st.nodes_selected, st.nodes_loaded, st.nodes_cached, st.points_cached,
+                    st.peak_points_cached);
+      std::printf("; peak RSS %.0f MiB\n", peak_rss_mib());
+    }
     if (!a.str("screenshot-at-exit").empty()) {
       v.render_frame();
       const viewer::Image shot = v.read_back_buffer();
@@ -461,11 +556,7 @@ int render_or_view(int argc, char** argv, bool window) {
   } else {
     throw Error("--view must be top, chase or orbit, not '" + view + "'");
   }
-  if (auto_point_size) {
-    const size_t budget_drawn = opt.point_budget && scene.points.count > opt.point_budget ? opt.point_budget
-                                                                                          : scene.points.count;
-    opt.point_size = viewer::auto_point_size(scene, cam, budget_drawn);
-  }
+  if (auto_point_size) opt.point_size = viewer::auto_point_size(scene, cam, expect_drawn);
   viewer::RenderStats stats;
   viewer::OffscreenTiming timing;
   const auto t_render = Clock::now();
@@ -481,12 +572,16 @@ int render_or_view(int argc, char** argv, bool window) {
               stats.points_drawn < stats.points_total ? ", level of detail" : "", opt.point_size,
               opt.metric ? "metres" : "units");
   if (session) std::printf("%s\n", describe_picture(*session, img).c_str());
+  if (stats.lod)
+    std::printf("level of detail: %zu of %zu nodes drawn, %zu of %zu points read from %s\n", stats.nodes_drawn,
+                lod->nodes().size(), stats.points_cached, points_total, lod_dir.c_str());
   if (opt.edl) std::printf("eye-dome lighting: strength %g, radius %g px\n", opt.edl_strength, opt.edl_radius);
   if (a.has("bench"))
     std::printf("bench: wall: load/synthesize %.2f s, render %.2f s (upload %.2f, draw %.2f, readback %.2f), "
-                "png %.2f s, total %.2f s; cpu: load/synthesize %.2f s, render+png %.2f s; peak RSS %.0f MiB\n",
+                "png %.2f s, total %.2f s; cpu: load/synthesize %.2f s, render+png %.2f s; peak RSS %.0f MiB%s\n",
                 load_s, render_s, timing.upload_s, timing.draw_s, timing.readback_s, png_s, since(t_start),
-                load_cpu, render_cpu, peak_rss_mib());
+                load_cpu, render_cpu, peak_rss_mib(),
+                stats.lod ? (", nodes loaded " + std::to_string(stats.nodes_loaded)).c_str() : "");
   return kExitOk;
 }
 

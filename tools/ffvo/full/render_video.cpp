@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "ffvo/map/lod_octree.h"
 #include "ffvo/runtime/error.h"
 #include "ffvo/viewer/camera.h"
 #include "ffvo/viewer/framing.h"
@@ -37,8 +38,9 @@ bool render_video(const viewer::Scene& scene, viewer::RenderOptions opt, const V
     return viewer::orbit_camera(scene, o, v.width, v.height);
   };
   if (v.auto_point_size) {
-    const size_t drawn = opt.point_budget && scene.points.count > opt.point_budget ? opt.point_budget
-                                                                                  : scene.points.count;
+    // A LOD scene's points are its sample; what is drawn comes from the whole tree.
+    const size_t total = scene.lod ? size_t(scene.lod->info().points) : scene.points.count;
+    const size_t drawn = opt.point_budget && total > opt.point_budget ? opt.point_budget : total;
     opt.point_size = viewer::auto_point_size(scene, camera_at(n / 2), drawn);
   }
   viewer::OffscreenRenderer renderer(scene, opt, v.width, v.height);

@@ -32,6 +32,7 @@ class OffscreenRenderer {
   OffscreenRenderer& operator=(const OffscreenRenderer&) = delete;
   // `trajectories` must stay alive until the next call; the camera must be width x height.
   Image render(const Camera& camera, const RenderOptions& opt, const std::vector<TrajectoryView>& trajectories);
+  const RenderStats& stats() const;  // of the last render (a LOD scene: its nodes and cache)
 
  private:
   struct Impl;

@@ -17,7 +17,7 @@ struct RenderOptions {
   ColourMode colour = ColourMode::kRgb;
   float point_size = 1.0f;           // pixels
   float line_width = 3.0f;           // trajectories, pixels
-  size_t point_budget = 0;           // 0: draw every point; else every k-th (the image says so)
+  size_t point_budget = 0;           // 0: draw every point; else every k-th (a LOD: the nodes' points)
   bool show_points = true;
   bool show_trajectories = true;
   bool show_frustums = true;         // needs rotations
@@ -33,6 +33,11 @@ struct RenderOptions {
   bool edl = false;
   float edl_strength = 1.0f;
   float edl_radius = 1.5f;           // pixels
+  // Level of detail (Scene::lod): refine a node while its lattice spacing projects to more than
+  // this many pixels (0: the point size), and read at most lod_load_points points of missing
+  // nodes per draw (0: all the view needs; the window loads a little each frame and refines).
+  float lod_error_px = 0;
+  size_t lod_load_points = 0;
   bool metric = false;               // world units are metres: the scale bar and legend say "m"
   std::array<uint8_t, 3> background{{18, 18, 24}};
 };

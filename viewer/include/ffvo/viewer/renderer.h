@@ -17,6 +17,11 @@ namespace ffvo::viewer {
 struct RenderStats {
   size_t points_total = 0, points_drawn = 0;  // drawn < total under a point budget
   size_t chunks = 0;
+  // A LOD scene: total is the octree's points; nodes selected by the last draw, of them drawn
+  // (resident: the window loads a few a frame), nodes read since set_scene, held on the GPU now.
+  bool lod = false;
+  size_t nodes_selected = 0, nodes_drawn = 0, nodes_loaded = 0, nodes_cached = 0;
+  size_t points_selected = 0, points_cached = 0, peak_points_cached = 0;
 };
 
 class Renderer {
@@ -27,7 +32,8 @@ class Renderer {
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
-  // Copies the scene's points to the GPU, coloured by opt.colour, thinned to opt.point_budget.
+  // Copies the scene's points to the GPU, coloured by opt.colour, thinned to opt.point_budget;
+  // a LOD scene's nodes are instead read as draw() needs them, at most 1.5 x the budget held.
   // The scene's arrays must stay alive until the next set_scene (trajectories are drawn from them).
   void set_scene(const Scene& s, const RenderOptions& opt);
   // Recolours (and re-thins) the uploaded points when the mode or budget changed.

@@ -9,6 +9,10 @@
 
 #include "ffvo/viewer/vec.h"
 
+namespace ffvo::map {
+class LodOctree;  // ffvo/map/lod_octree.h
+}
+
 namespace ffvo::viewer {
 
 struct PointsView {
@@ -61,6 +65,10 @@ struct Scene {
   std::vector<Segment> segments;
   std::vector<OverlayLine> notes;
   FrameImage image;
+  // A level-of-detail octree drawn instead of `points`, node by node under the point budget
+  // (lod_view.h); `points` then holds its sample (lod_sample), which frames the views and sets
+  // the colour range. Not owned; it must outlive every renderer of the scene.
+  const map::LodOctree* lod = nullptr;
 };
 
 // Throws ffvo::Error when the scene has nothing to draw, or a point / pose is not finite (the

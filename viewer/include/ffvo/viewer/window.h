@@ -17,6 +17,7 @@
 #include "ffvo/viewer/camera.h"
 #include "ffvo/viewer/image.h"
 #include "ffvo/viewer/render_options.h"
+#include "ffvo/viewer/renderer.h"
 #include "ffvo/viewer/scene.h"
 
 namespace ffvo::viewer {
@@ -30,6 +31,9 @@ struct WindowOptions {
   ViewMode view = ViewMode::kTopDown;
   bool visible = true;
   double playback_fps = 30;   // frames of the followed trajectory per second
+  // A LOD scene: points of missing nodes read per frame at most (0: all the view needs), so a
+  // frame stays interactive and the picture refines over the next frames.
+  size_t lod_points_per_frame = 500000;
 };
 
 // Keys a caller handles itself (`ffvo view RUN_DIR`: next chunk, worst pair), asked before the
@@ -60,6 +64,7 @@ class WindowViewer {
   void set_key_handler(KeyHandler h) { key_handler_ = std::move(h); }
 
   const RenderOptions& options() const { return opt_; }
+  const RenderStats& render_stats() const;  // of the last frame drawn
   ViewMode view_mode() const { return view_; }
   size_t follow_frame() const { return frame_; }
   Camera camera() const;
