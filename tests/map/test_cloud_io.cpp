@@ -33,6 +33,20 @@ Cloud random_cloud(size_t n) {
   return c;
 }
 
+// Writes `content` to `path` and expects read_cloud to refuse it with a message naming the
+// file and containing `needle`.
+void expect_refused(const std::string& path, const std::string& content, const std::string& needle) {
+  std::ofstream(path, std::ios::binary) << content;
+  try {
+    read_cloud(path);
+    ADD_FAILURE() << "no error for: " << content;
+  } catch (const ffvo::Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(path), std::string::npos) << m;
+    EXPECT_NE(m.find(needle), std::string::npos) << m;
+  }
+}
+
 }  // namespace
 
 TEST(CloudIo, PlyRoundTripIsExact) {
@@ -152,17 +166,7 @@ TEST(CloudIo, PcdHeaderMustDeclareWhatTheFileHolds) {
       {"# .PCD v0.7\nFIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n",
        "same number of fields"},
   };
-  for (const auto& c : cases) {
-    std::ofstream(pcd, std::ios::binary) << c.first;
-    try {
-      read_cloud(pcd);
-      ADD_FAILURE() << "no error for: " << c.first;
-    } catch (const ffvo::Error& e) {
-      const std::string m = e.what();
-      EXPECT_NE(m.find(pcd), std::string::npos) << m;
-      EXPECT_NE(m.find(c.second), std::string::npos) << m;
-    }
-  }
+  for (const auto& c : cases) expect_refused(pcd, c.first, c.second);
   // A binary PLY shorter than its declared vertices is refused before Open3D allocates them.
   const std::string ply = temp_path("short.ply");
   std::ofstream(ply, std::ios::binary) << "ply\nformat binary_little_endian 1.0\nelement vertex 100000000\n"
@@ -209,17 +213,7 @@ TEST(CloudIo, MissingOrRepeatedFieldsAreErrors) {
       {"ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
        "element vertex 2\nproperty float x\nend_header\n" + std::string(20, '\0'), "element 'vertex' appears twice"},
   };
-  for (const auto& c : ply_cases) {
-    std::ofstream(ply, std::ios::binary) << c.first;
-    try {
-      read_cloud(ply);
-      ADD_FAILURE() << "no error for: " << c.first;
-    } catch (const ffvo::Error& e) {
-      const std::string m = e.what();
-      EXPECT_NE(m.find(ply), std::string::npos) << m;
-      EXPECT_NE(m.find(c.second), std::string::npos) << m;
-    }
-  }
+  for (const auto& c : ply_cases) expect_refused(ply, c.first, c.second);
   const std::string pcd = temp_path("fields.pcd");
   const std::string tail = "WIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n";
   const std::pair<std::string, std::string> pcd_cases[] = {
@@ -240,17 +234,7 @@ TEST(CloudIo, MissingOrRepeatedFieldsAreErrors) {
       {"FIELDS x y z colors\nSIZE 4 4 4 4\nTYPE F F F F\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3 4\n",
        "may not be called 'colors'"},
   };
-  for (const auto& c : pcd_cases) {
-    std::ofstream(pcd, std::ios::binary) << "# .PCD v0.7\nVERSION 0.7\n" << c.first;
-    try {
-      read_cloud(pcd);
-      ADD_FAILURE() << "no error for: " << c.first;
-    } catch (const ffvo::Error& e) {
-      const std::string m = e.what();
-      EXPECT_NE(m.find(pcd), std::string::npos) << m;
-      EXPECT_NE(m.find(c.second), std::string::npos) << m;
-    }
-  }
+  for (const auto& c : pcd_cases) expect_refused(pcd, "# .PCD v0.7\nVERSION 0.7\n" + c.first, c.second);
   // The round trip of what write_cloud writes still reads (x y z red green blue confidence frame).
   Cloud c;
   c.positions = {{1, 2, 3}};

@@ -15,30 +15,16 @@
 #include "ffvo/map/cloud_io.h"
 #include "ffvo/map/lod_cloud.h"
 #include "ffvo/runtime/error.h"
+#include "lod_test_files.h"
 
 using namespace ffvo::map;
+using lod_test::error_of;
+using lod_test::read_file;
+using lod_test::remove_tree;
 
 namespace {
 
-std::string temp_path(const std::string& name) {
-  return std::string(FFVO_BINARY_DIR) + "/test_lodc_" + std::to_string(getpid()) + "_" + name;
-}
-
-void remove_tree(const std::string& dir) {
-  if (DIR* d = opendir(dir.c_str())) {
-    while (dirent* e = readdir(d)) {
-      std::string n = e->d_name;
-      if (n != "." && n != "..") std::remove((dir + "/" + n).c_str());
-    }
-    closedir(d);
-  }
-  rmdir(dir.c_str());
-}
-
-std::string read_file(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(f)), {});
-}
+std::string temp_path(const std::string& name) { return lod_test::temp_path("test_lodc_", name); }
 
 Cloud random_cloud(size_t n) {
   std::mt19937 rng(5);
@@ -66,16 +52,6 @@ std::vector<LodPoint> all_points(const std::string& dir) {
   std::vector<LodPoint> v;
   for (size_t i = 0; i < t.nodes().size(); ++i) t.read_node(i, v);
   return v;
-}
-
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const ffvo::Error& e) {
-    return e.what();
-  }
-  return "";
 }
 
 }  // namespace

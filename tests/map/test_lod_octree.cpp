@@ -19,25 +19,16 @@
 #include "ffvo/map/lod_octree.h"
 #include "ffvo/runtime/crc32c.h"
 #include "ffvo/runtime/error.h"
+#include "lod_test_files.h"
 
 using namespace ffvo::map;
+using lod_test::error_of;
+using lod_test::read_file;
+using lod_test::remove_tree;
 
 namespace {
 
-std::string temp_path(const std::string& name) {
-  return std::string(FFVO_BINARY_DIR) + "/test_lod_" + std::to_string(getpid()) + "_" + name;
-}
-
-void remove_tree(const std::string& dir) {
-  if (DIR* d = opendir(dir.c_str())) {
-    while (dirent* e = readdir(d)) {
-      std::string n = e->d_name;
-      if (n != "." && n != "..") std::remove((dir + "/" + n).c_str());
-    }
-    closedir(d);
-  }
-  rmdir(dir.c_str());
-}
+std::string temp_path(const std::string& name) { return lod_test::temp_path("test_lod_", name); }
 
 std::vector<std::string> list_dir(const std::string& dir) {
   std::vector<std::string> out;
@@ -50,11 +41,6 @@ std::vector<std::string> list_dir(const std::string& dir) {
   }
   std::sort(out.begin(), out.end());
   return out;
-}
-
-std::string read_file(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(f)), {});
 }
 
 void write_file(const std::string& path, const std::string& s) {
@@ -139,16 +125,6 @@ void verify(const std::string& dir, std::vector<LodPoint> input, uint32_t leaf_p
   std::sort(input.begin(), input.end(), less_bytes);
   for (size_t i = 0; i < all.size(); ++i)
     ASSERT_EQ(std::memcmp(&all[i], &input[i], sizeof(LodPoint)), 0) << "point " << i << " differs";
-}
-
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const ffvo::Error& e) {
-    return e.what();
-  }
-  return "";
 }
 
 LodBuildOptions small_opts() {
