@@ -89,14 +89,17 @@ cp -r "$TMP/lod" "$TMP/zeroed"
 dd if=/dev/zero of="$TMP/zeroed/points.bin" bs=16 seek=50000 count=100000 conv=notrunc status=none
 expect_error "points.bin" --lod "$TMP/zeroed" --point-size 1
 
+# The window runs without LeakSanitizer under ASan, as in the other window tests: Mesa's GLX under
+# Xvfb leaks 240 bytes in <unknown module> frames no suppression can name (docs/hardening.md).
+window_asan="${ASAN_OPTIONS:-}${ASAN_OPTIONS:+:}detect_leaks=0"
 if [ -n "${DISPLAY:-}" ]; then
-  "$FFVO" view --lod "$TMP/lod" --traj "$TMP/traj.txt" --width 320 --height 240 --bench --frames 8 --view orbit \
+  ASAN_OPTIONS="$window_asan" "$FFVO" view --lod "$TMP/lod" --traj "$TMP/traj.txt" --width 320 --height 240 --bench --frames 8 --view orbit \
     > "$TMP/view.log" 2>&1 || { cat "$TMP/view.log"; exit 1; }
   cat "$TMP/view.log"
   pattern="bench: window 320x240, 8 frames, point size [0-9]*: picture complete after [0-9]* frames; "
   pattern+="still median .* ms, p90 .*; moving median .*nodes: [0-9]* drawn"
   grep -q "$pattern" "$TMP/view.log" || { echo "FAIL: no window bench line"; exit 1; }
-  if "$FFVO" view --lod "$TMP/zeroed" --width 320 --height 240 --frames 8 --point-size 1 > "$TMP/view_bad.log" 2>&1; then
+  if ASAN_OPTIONS="$window_asan" "$FFVO" view --lod "$TMP/zeroed" --width 320 --height 240 --frames 8 --point-size 1 > "$TMP/view_bad.log" 2>&1; then
     echo "FAIL: the window drew a damaged LOD"; exit 1
   fi
   grep -q "points.bin" "$TMP/view_bad.log" || { cat "$TMP/view_bad.log"; echo "FAIL: the window's error"; exit 1; }
