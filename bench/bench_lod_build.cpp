@@ -22,6 +22,7 @@
 #include "ffvo/map/lod_cloud.h"
 #include "ffvo/map/lod_octree.h"
 #include "ffvo/map/synthetic_cloud.h"
+#include "ffvo/runtime/process_stats.h"
 #include "ffvo/runtime/atomic_file.h"
 #include "ffvo/runtime/error.h"
 
@@ -31,13 +32,6 @@ double now_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-double peak_rss_mib() {
-  std::ifstream f("/proc/self/status");
-  std::string line;
-  while (std::getline(f, line))
-    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
-  return 0;
-}
 
 struct Pose {
   Eigen::Matrix3d R;
@@ -173,7 +167,7 @@ int main(int argc, char** argv) try {
               double(st.bytes) / double(st.points));
   std::printf("nodes       %llu, levels %u, root %u points\n", (unsigned long long)st.nodes, st.levels,
               check.nodes()[0].count);
-  std::printf("peak RSS    %.0f MiB (builder's points in memory at most %zu)\n", peak_rss_mib(),
+  std::printf("peak RSS    %.0f MiB (builder's points in memory at most %zu)\n", ffvo::peak_rss_mib(),
               st.peak_points_in_memory);
   std::printf("trajectory  %s (%s)\n", traj_out.c_str(), ::stat(traj_out.c_str(), &sb) == 0 ? "written" : "missing");
   return 0;

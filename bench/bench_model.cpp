@@ -19,6 +19,7 @@
 #include "ffvo/model/model.h"
 #include "ffvo/model/sensitivity.h"
 #include "ffvo/model/weights.h"
+#include "ffvo/runtime/process_stats.h"
 #include "ffvo/runtime/attention.h"
 #include "ffvo/runtime/cpu.h"
 #include "ffvo/runtime/error.h"
@@ -42,11 +43,6 @@ double cpu_seconds() {
          double(u.ru_stime.tv_sec) + 1e-6 * double(u.ru_stime.tv_usec);
 }
 
-double peak_rss_mib() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return double(u.ru_maxrss) / 1024.0;
-}
 
 // GEMM + attention FLOPs of one block over n tokens in sequences of len tokens.
 double block_flops(double n, double len, double d, double mlp) {
@@ -154,7 +150,7 @@ int main(int argc, char** argv) {
     const double t_load0 = now_s();
     Model net(blob, mo);
     const double load_s = now_s() - t_load0;
-    const double rss_loaded = peak_rss_mib();
+    const double rss_loaded = ffvo::peak_rss_mib();
     SensitivityInput in = synthetic_frames(t, height, width);
     Flops fl = count_flops(net.config(), net.has_pi3_camera(), t, height, width);
     const WeightSummary& ws = net.weights().summary();
@@ -199,7 +195,7 @@ int main(int argc, char** argv) {
                 "arena_mib=%.0f in_process_peak_%s_gops=%.0f (before %.0f after %.0f) pct_of_peak=%.1f\n",
                 t, width, height, threads, load_s, best, best / t, best_cpu, bt.encoder, bt.decoder,
                 bt.heads, bt.pose_decoder, fl.total() / 1e12, fl.global_attention / 1e12,
-                fl.total() / best / 1e9, rss_loaded, peak_rss_mib(),
+                fl.total() / best / 1e9, rss_loaded, ffvo::peak_rss_mib(),
                 double(net.arena_high_water()) / (1 << 20), pk_name, peak, peak_before,
                 peak_after, peak > 0 ? 100.0 * fl.total() / best / 1e9 / peak : 0.0);
     return 0;

@@ -28,6 +28,7 @@
 #include "ffvo/model/model.h"
 #include "ffvo/model/sensitivity.h"
 #include "ffvo/model/weights.h"
+#include "ffvo/runtime/process_stats.h"
 #include "ffvo/runtime/attention.h"
 #include "ffvo/runtime/cpu.h"
 #include "ffvo/runtime/error.h"
@@ -45,11 +46,6 @@ double now_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-double peak_rss_mib() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return double(u.ru_maxrss) / 1024.0;  // Linux: KiB
-}
 
 double cpu_seconds() {
   rusage u{};

@@ -15,6 +15,7 @@
 #include "ffvo/map/cloud_io.h"
 #include "ffvo/map/lod_cloud.h"
 #include "ffvo/map/lod_octree.h"
+#include "ffvo/runtime/process_stats.h"
 #include "ffvo/runtime/error.h"
 #include "progress.h"
 
@@ -32,11 +33,6 @@ const char* kUsage =
     "  ffvo map lod out/seq00               # out/seq00/lod from out/seq00/map.ply\n"
     "  ffvo map lod big.ply --out big.lod --memory-points 8000000";
 
-double peak_rss_mib() {
-  rusage ru{};
-  getrusage(RUSAGE_SELF, &ru);
-  return double(ru.ru_maxrss) / 1024.0;  // Linux: KiB
-}
 
 bool is_dir(const std::string& p) {
   struct stat st;

@@ -21,6 +21,7 @@
 #include "ffvo/postopt/chunk_store.h"
 #include "ffvo/postopt/metrics.h"
 #include "ffvo/postopt/postopt_config.h"
+#include "ffvo/runtime/process_stats.h"
 #include "ffvo/runtime/atomic_file.h"
 #include "ffvo/runtime/cpu.h"
 #include "ffvo/runtime/error.h"
@@ -55,11 +56,6 @@ const char* kUsage =
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-double peak_rss_mib() {
-  struct rusage ru;
-  getrusage(RUSAGE_SELF, &ru);
-  return double(ru.ru_maxrss) / 1024.0;
-}
 
 PoseHead parse_pose_head(const std::string& s) {
   if (s == "ffvo") return PoseHead::kFfvo;
