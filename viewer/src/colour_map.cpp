@@ -71,28 +71,33 @@ ColourRange colour_range(const Scene& s, ColourMode mode) {
   return r;
 }
 
-std::array<uint8_t, 3> point_colour(const Scene& s, ColourMode mode, const ColourRange& r,
-                                    size_t i) {
-  const PointsView& p = s.points;
+std::array<uint8_t, 3> colour_of(ColourMode mode, const ColourRange& r, const Vec3& up, const PointAttributes& a) {
   switch (mode) {
     case ColourMode::kRgb:
-      if (!p.rgb) return {{180, 180, 180}};
-      return {{p.rgb[i * 3], p.rgb[i * 3 + 1], p.rgb[i * 3 + 2]}};
+      if (!a.rgb) return {{180, 180, 180}};
+      return {{a.rgb[0], a.rgb[1], a.rgb[2]}};
     case ColourMode::kHeight: {
-      const float* q = p.xyz + i * 3;
-      const double h = q[0] * s.up.x + q[1] * s.up.y + q[2] * s.up.z;
+      const double h = a.xyz[0] * up.x + a.xyz[1] * up.y + a.xyz[2] * up.z;
       return ramp_colour((h - r.lo) / (r.hi - r.lo));
     }
     case ColourMode::kConfidence:
-      return ramp_colour(p.confidence[i]);
+      return ramp_colour(a.confidence);
     case ColourMode::kFrame:
-      return ramp_colour(double(p.frame[i]) / r.hi);
+      return ramp_colour(double(a.frame) / r.hi);
     case ColourMode::kMono:
       return {{200, 200, 200}};
     case ColourMode::kChunk:
-      return palette_colour(size_t(std::max(0, p.chunk[i])));
+      return palette_colour(size_t(std::max(0, a.chunk)));
   }
   return {{0, 0, 0}};
+}
+
+std::array<uint8_t, 3> point_colour(const Scene& s, ColourMode mode, const ColourRange& r,
+                                    size_t i) {
+  const PointsView& p = s.points;
+  return colour_of(mode, r, s.up,
+                   {p.xyz + i * 3, p.rgb ? p.rgb + i * 3 : nullptr, p.confidence ? double(p.confidence[i]) : 0.0,
+                    p.frame ? p.frame[i] : 0, p.chunk ? p.chunk[i] : 0});
 }
 
 }  // namespace ffvo::viewer

@@ -25,6 +25,16 @@ ColourRange colour_range(const Scene& s, ColourMode mode);
 std::array<uint8_t, 3> point_colour(const Scene& s, ColourMode mode, const ColourRange& r,
                                     size_t i);
 
+// One point's attributes, wherever it is stored (a Scene's arrays, a LOD node's records).
+struct PointAttributes {
+  const float* xyz;      // x y z
+  const uint8_t* rgb;    // r g b, or null: the cloud has no colours
+  double confidence;     // [0, 1]
+  int32_t frame, chunk;
+};
+// Its colour in `mode` (what point_colour gives for a Scene's point i); `up` normalized.
+std::array<uint8_t, 3> colour_of(ColourMode mode, const ColourRange& r, const Vec3& up, const PointAttributes& a);
+
 // The height (along up) below which `fraction` of the points lie; the ground grid sits there.
 double height_percentile(const Scene& s, double fraction);
 

@@ -4,27 +4,16 @@
 #include <cstddef>
 
 #include "draw_lists.h"
+#include "vertex_layout.h"
 #include "ffvo/runtime/error.h"
+#include "ffvo/viewer/lod_view.h"
 
 namespace ffvo::viewer {
 
 namespace {
 
 std::array<uint8_t, 3> lod_colour(const map::LodPoint& p, const LodColouring& c, bool has_colour) {
-  switch (c.mode) {
-    case ColourMode::kRgb:
-      if (!has_colour) return {{180, 180, 180}};  // as point_colour for a cloud without colours
-      return {{p.r, p.g, p.b}};
-    case ColourMode::kHeight: {
-      const double h = p.x * c.up.x + p.y * c.up.y + p.z * c.up.z;
-      return ramp_colour((h - c.range.lo) / (c.range.hi - c.range.lo));
-    }
-    case ColourMode::kConfidence:
-      return ramp_colour(p.confidence / 255.0);
-    case ColourMode::kMono:
-    default:
-      return {{200, 200, 200}};
-  }
+  return colour_of(c.mode, c.range, c.up, {&p.x, has_colour ? &p.r : nullptr, p.confidence / 255.0, 0, 0});
 }
 
 }  // namespace
@@ -36,16 +25,8 @@ LodCache::~LodCache() {
   while (!lru_.empty()) evict(lru_.back());
 }
 
-void LodCache::check_mode(ColourMode mode) const {
-  if (mode == ColourMode::kFrame || mode == ColourMode::kChunk)
-    throw Error(std::string("colour by ") + colour_mode_name(mode) + " needs the full cloud (--cloud), not a LOD (" +
-                lod_.dir() + " stores no per-point " + colour_mode_name(mode) + " index)");
-  if (mode == ColourMode::kConfidence && !lod_.info().has_confidence)
-    throw Error("colour by confidence: the LOD " + lod_.dir() + " stores no confidence");
-}
-
 void LodCache::set_colouring(const LodColouring& c) {
-  check_mode(c.mode);
+  check_lod_colour_mode(lod_, c.mode);
   while (!lru_.empty()) evict(lru_.back());
   colouring_ = c;
   colouring_.up = normalized(c.up);
@@ -67,12 +48,7 @@ void LodCache::upload(uint32_t node) {
   gl_.BindVertexArray(e.vao);
   gl_.BindBuffer(GL_ARRAY_BUFFER, e.vbo);
   gl_.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(v.size() * sizeof(Vertex)), v.data(), GL_STATIC_DRAW);
-  // The renderer's vertex layout: position, then RGBA8 normalized.
-  gl_.EnableVertexAttribArray(0);
-  gl_.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex), nullptr);
-  gl_.EnableVertexAttribArray(1);
-  gl_.VertexAttribPointer(1, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(Vertex),
-                          reinterpret_cast<const void*>(offsetof(Vertex, r)));
+  set_vertex_layout(gl_);
   gl_.BindVertexArray(0);
   if (gl_.GetError() != GL_NO_ERROR)
     throw Error("renderer: OpenGL could not take the points of LOD node " + std::to_string(node) + " (out of memory?)");

@@ -30,10 +30,7 @@ class LodCache {
   LodCache(const LodCache&) = delete;
   LodCache& operator=(const LodCache&) = delete;
 
-  // Throws ffvo::Error for a mode the tree cannot show: frame and chunk (per-point ids a LOD
-  // does not store), confidence when it stores none.
-  void check_mode(ColourMode mode) const;
-  // Drops every node (they were coloured for another mode); check_mode's errors.
+  // Drops every node (they were coloured for another mode); check_lod_colour_mode's errors.
   void set_colouring(const LodColouring& c);
   void set_cap(size_t points) { cap_ = points; }
 

@@ -1,6 +1,9 @@
 // The top of a LOD tree as an ordinary point array: each node is an even sample of its cube,
 // so whole levels are an even sample of the cloud, good for percentiles and framing.
+#include <string>
 #include <vector>
+
+#include "ffvo/runtime/error.h"
 
 #include "ffvo/viewer/lod_view.h"
 
@@ -55,6 +58,14 @@ LodSample lod_sample(const map::LodOctree& lod, size_t max_points) {
     s.confidence.resize(buf.size() + 8, 0.5f);
   }
   return s;
+}
+
+void check_lod_colour_mode(const map::LodOctree& lod, ColourMode mode) {
+  if (mode == ColourMode::kFrame || mode == ColourMode::kChunk)
+    throw Error(std::string("colour by ") + colour_mode_name(mode) + " needs the full cloud (--cloud), not --lod (the LOD " +
+                lod.dir() + " stores no per-point " + colour_mode_name(mode) + " index)");
+  if (mode == ColourMode::kConfidence && !lod.info().has_confidence)
+    throw Error("colour by confidence: the LOD " + lod.dir() + " stores no confidence");
 }
 
 }  // namespace ffvo::viewer

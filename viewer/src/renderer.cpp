@@ -13,6 +13,7 @@
 #include "ffvo/runtime/error.h"
 #include "ffvo/viewer/lod_view.h"
 #include "lod_cache.h"
+#include "vertex_layout.h"
 
 namespace ffvo::viewer {
 
@@ -61,13 +62,6 @@ struct Renderer::Impl {
   std::unique_ptr<LodCache> lod;  // a LOD scene's nodes on the GPU
   std::vector<uint32_t> lod_drawn;  // resident nodes of the last selection
 
-  void setup_attributes() {
-    gl.EnableVertexAttribArray(0);
-    gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex), nullptr);
-    gl.EnableVertexAttribArray(1);
-    gl.VertexAttribPointer(1, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(Vertex),
-                           reinterpret_cast<const void*>(offsetof(Vertex, r)));
-  }
 
   void free_chunks() {
     for (Chunk& c : chunks) {
@@ -102,7 +96,7 @@ Renderer::Renderer(const gl::Functions& gl) : impl_(new Impl) {
   gl.GenBuffers(1, &m.dyn_vbo);
   gl.BindVertexArray(m.dyn_vao);
   gl.BindBuffer(GL_ARRAY_BUFFER, m.dyn_vbo);
-  m.setup_attributes();
+  set_vertex_layout(m.gl);
 }
 
 Renderer::~Renderer() {
@@ -145,7 +139,7 @@ void Renderer::update_points(const RenderOptions& opt) {
   const Scene& s = m.scene;
   if (m.lod) {  // nodes are read by draw(); here only their colouring and the cap change
     if (m.uploaded_mode != opt.colour || m.uploaded_budget == ~size_t(0)) {
-      m.lod->check_mode(opt.colour);      // before the sample's own, less helpful, complaint
+      check_lod_colour_mode(*s.lod, opt.colour);  // before the sample's own, less helpful, complaint
       m.range = colour_range(s, opt.colour);  // from the sample: the top levels of the tree
       m.lod->set_colouring({opt.colour, m.range, s.up});
     }
@@ -175,7 +169,7 @@ void Renderer::update_points(const RenderOptions& opt) {
     m.gl.BindBuffer(GL_ARRAY_BUFFER, c.vbo);
     m.gl.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(staging.size() * sizeof(Vertex)), staging.data(),
                     GL_STATIC_DRAW);
-    m.setup_attributes();
+    set_vertex_layout(m.gl);
     c.count = GLsizei(staging.size());
     m.chunks.push_back(c);
     staging.clear();

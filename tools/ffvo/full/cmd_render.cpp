@@ -32,6 +32,7 @@
 #include "ffvo/map/synthetic_scene.h"
 #include "ffvo/map/voxel_map.h"
 #include "ffvo/postopt/trajectory_io.h"
+#include "ffvo/runtime/process_stats.h"
 #include "ffvo/runtime/atomic_file.h"
 #include "ffvo/runtime/error.h"
 #include "ffvo/runtime/json.h"
@@ -56,13 +57,6 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 // loaded machine this, not the wall clock, says what the work costs.
 double cpu_seconds() { return double(std::clock()) / CLOCKS_PER_SEC; }
 
-double peak_rss_mib() {
-  std::ifstream f("/proc/self/status");
-  std::string line;
-  while (std::getline(f, line))
-    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
-  return 0;
-}
 
 // A trajectory kept alive for the viewer's plain arrays.
 struct TrajectoryArrays {
@@ -406,10 +400,7 @@ int render_or_view(int argc, char** argv, bool window) {
   viewer::RenderOptions opt;
   opt.colour = viewer::parse_colour_mode(session && !a.has("color") ? "chunk" : a.str("color"));
   if (session && a.has("worst") && !a.has("color")) opt.colour = viewer::ColourMode::kChunk;
-  if (lod && (opt.colour == viewer::ColourMode::kFrame || opt.colour == viewer::ColourMode::kChunk))
-    throw Error(std::string("colour by ") + viewer::colour_mode_name(opt.colour) +
-                " needs the full cloud (--cloud), not --lod (a LOD stores no per-point " +
-                viewer::colour_mode_name(opt.colour) + " index)");
+  if (lod) viewer::check_lod_colour_mode(*lod, opt.colour);
   const bool auto_point_size = a.str("point-size") == "auto";
   opt.point_size = auto_point_size ? 1.0f : float(a.f("point-size"));
   if (!(opt.point_size >= 1 && opt.point_size <= 64)) throw Error("--point-size must be in 1..64 or auto");

@@ -10,6 +10,7 @@
 
 #include "ffvo/map/lod_octree.h"
 #include "ffvo/viewer/camera.h"
+#include "ffvo/viewer/render_options.h"
 #include "ffvo/viewer/scene.h"
 
 namespace ffvo::viewer {
@@ -49,5 +50,9 @@ struct LodSample {
   PointsView view() const;
 };
 LodSample lod_sample(const map::LodOctree& lod, size_t max_points = 200000);
+
+// Throws ffvo::Error, naming the folder, for a colour mode the tree cannot show: frame and
+// chunk (per-point ids a LOD does not store), confidence when it stores none.
+void check_lod_colour_mode(const map::LodOctree& lod, ColourMode mode);
 
 }  // namespace ffvo::viewer
