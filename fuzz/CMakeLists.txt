@@ -88,7 +88,7 @@ if(NOT TARGET Open3D::Open3D)
 endif()
 set(MP ${CMAKE_SOURCE_DIR}/map/src)
 ffvo_fuzz_target(fuzz_cloud fuzz_cloud.cpp ${FFVO_FUZZ_RUNTIME} ${R}/atomic_file.cpp
-                 ${MP}/cloud_io.cpp ${MP}/cloud.cpp)
+                 ${MP}/cloud_io.cpp ${MP}/ply_types.cpp ${MP}/cloud.cpp)
 target_include_directories(fuzz_cloud PRIVATE ${CMAKE_SOURCE_DIR}/map/include)
 target_link_libraries(fuzz_cloud PRIVATE Eigen3::Eigen Open3D::Open3D)
 

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "ffvo/runtime/error.h"
+#include "ply_types.h"
 
 namespace ffvo::map {
 
@@ -93,10 +94,6 @@ int64_t expected_ply_size(const std::string& path) {
   std::string line;
   int64_t n = -1, record = 0;
   bool binary = false;
-  static const std::pair<const char*, int> kTypes[] = {
-      {"char", 1}, {"uchar", 1}, {"int8", 1}, {"uint8", 1}, {"short", 2}, {"ushort", 2}, {"int16", 2},
-      {"uint16", 2}, {"int", 4}, {"uint", 4}, {"int32", 4}, {"uint32", 4}, {"float", 4}, {"float32", 4},
-      {"double", 8}, {"float64", 8}};
   bool in_vertex = false;
   while (std::getline(in, line)) {
     std::istringstream ss(line);
@@ -115,10 +112,9 @@ int64_t expected_ply_size(const std::string& path) {
     } else if (word == "property" && in_vertex) {
       std::string type;
       ss >> type;
-      int size = 0;
-      for (const auto& t : kTypes) if (type == t.first) size = t.second;
-      if (size == 0) return -1;  // a list property: variable length
-      record += size;
+      PlyType t;
+      if (!parse_ply_type(type, &t)) return -1;  // a list property: variable length
+      record += t.bytes;
     } else if (word == "end_header") {
       if (!binary || n < 0) return -1;
       const int64_t header = int64_t(in.tellg());
@@ -165,13 +161,9 @@ bool open3d_reserved_name(const std::string& name) {
 // memory instead of refusing the file (valgrind on fuzz_cloud's corpus), i.e. silently wrong
 // points. No property name twice in an element, no element twice (which one would Open3D read?).
 void check_ply_header(const std::string& path) {
-  static const char* const kTypes[] = {"char", "uchar", "int8", "uint8", "short", "ushort", "int16",
-                                       "uint16", "int", "uint", "int32", "uint32", "float", "float32",
-                                       "double", "float64"};
-  auto known = [](const std::string& t) {
-    for (const char* k : kTypes)
-      if (t == k) return true;
-    return false;
+  auto known = [](const std::string& name) {
+    PlyType t;
+    return parse_ply_type(name, &t);
   };
   std::ifstream in(path, std::ios::binary);
   std::string line;

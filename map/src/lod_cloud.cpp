@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "ffvo/runtime/error.h"
+#include "ply_types.h"
 
 namespace ffvo::map {
 
@@ -26,41 +27,24 @@ uint8_t quantize_unit(double c) {
 }
 uint8_t clamp_byte(double s) { return !(s > 0) ? 0 : s >= 255 ? 255 : uint8_t(std::lround(s)); }
 
-enum class PType { I8, U8, I16, U16, I32, U32, F32, F64 };
-
-bool parse_type(const std::string& s, PType& t, size_t& bytes) {
-  struct Name { const char* a; const char* b; PType t; size_t n; };
-  static const Name names[] = {{"char", "int8", PType::I8, 1},     {"uchar", "uint8", PType::U8, 1},
-                               {"short", "int16", PType::I16, 2},  {"ushort", "uint16", PType::U16, 2},
-                               {"int", "int32", PType::I32, 4},    {"uint", "uint32", PType::U32, 4},
-                               {"float", "float32", PType::F32, 4}, {"double", "float64", PType::F64, 8}};
-  for (const Name& n : names)
-    if (s == n.a || s == n.b) {
-      t = n.t;
-      bytes = n.n;
-      return true;
-    }
-  return false;
-}
-
-double load(const uint8_t* p, PType t) {
+double load(const uint8_t* p, PlyScalar t) {
   switch (t) {
-    case PType::I8: return double(int8_t(*p));
-    case PType::U8: return double(*p);
-    case PType::I16: { int16_t v; std::memcpy(&v, p, 2); return v; }
-    case PType::U16: { uint16_t v; std::memcpy(&v, p, 2); return v; }
-    case PType::I32: { int32_t v; std::memcpy(&v, p, 4); return v; }
-    case PType::U32: { uint32_t v; std::memcpy(&v, p, 4); return v; }
-    case PType::F32: { float v; std::memcpy(&v, p, 4); return v; }
-    case PType::F64: { double v; std::memcpy(&v, p, 8); return v; }
+    case PlyScalar::kI8: return double(int8_t(*p));
+    case PlyScalar::kU8: return double(*p);
+    case PlyScalar::kI16: { int16_t v; std::memcpy(&v, p, 2); return v; }
+    case PlyScalar::kU16: { uint16_t v; std::memcpy(&v, p, 2); return v; }
+    case PlyScalar::kI32: { int32_t v; std::memcpy(&v, p, 4); return v; }
+    case PlyScalar::kU32: { uint32_t v; std::memcpy(&v, p, 4); return v; }
+    case PlyScalar::kF32: { float v; std::memcpy(&v, p, 4); return v; }
+    case PlyScalar::kF64: { double v; std::memcpy(&v, p, 8); return v; }
   }
   return 0;
 }
 
-bool is_float(PType t) { return t == PType::F32 || t == PType::F64; }
+bool is_float(PlyScalar t) { return t == PlyScalar::kF32 || t == PlyScalar::kF64; }
 
 struct Field {
-  PType type = PType::F32;
+  PlyScalar type = PlyScalar::kF32;
   size_t offset = 0;
   bool present = false;
 };
@@ -133,11 +117,11 @@ PlyLayout read_header(FILE* f, const std::string& path) {
         continue;
       }
       is >> name;
-      PType t;
-      size_t bytes;
-      if (!parse_type(type, t, bytes)) throw file_error(path, "unknown PLY property type '" + type + "'");
+      PlyType pt;
+      if (!parse_ply_type(type, &pt)) throw file_error(path, "unknown PLY property type '" + type + "'");
+      const size_t bytes = size_t(pt.bytes);
       if (in_vertex) {
-        Field fld{t, L.stride, true};
+        Field fld{pt.scalar, L.stride, true};
         if (name == "x") L.x = fld;
         else if (name == "y") L.y = fld;
         else if (name == "z") L.z = fld;
