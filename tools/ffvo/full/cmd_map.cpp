@@ -2,12 +2,10 @@
 // the folder `ffvo render --lod` and `ffvo view --lod` draw under a point budget. A binary PLY
 // is streamed (a cloud far larger than memory builds in bounded memory); PCD and ASCII PLY are
 // read whole through Open3D.
-#include <sys/resource.h>
-#include <sys/stat.h>
-
 #include <cctype>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include "args.h"
@@ -33,16 +31,6 @@ const char* kUsage =
     "  ffvo map lod out/seq00               # out/seq00/lod from out/seq00/map.ply\n"
     "  ffvo map lod big.ply --out big.lod --memory-points 8000000";
 
-
-bool is_dir(const std::string& p) {
-  struct stat st;
-  return ::stat(p.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
-}
-
-bool is_file(const std::string& p) {
-  struct stat st;
-  return ::stat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode);
-}
 
 std::string lower_ext(const std::string& p) {
   const size_t dot = p.find_last_of('.'), slash = p.find_last_of('/');
@@ -77,13 +65,14 @@ int cmd_map(int argc, char** argv) {
   while (input.size() > 1 && input.back() == '/') input.pop_back();
   std::string out = a.str("out");
   std::string cloud_path = input;
-  if (is_dir(input)) {
+  std::error_code ec;  // a path that cannot be checked counts as missing
+  if (std::filesystem::is_directory(input, ec)) {
     cloud_path = input + "/map.ply";
-    if (!is_file(cloud_path))
+    if (!std::filesystem::is_regular_file(cloud_path, ec))
       throw file_error(input, "a folder without map.ply (give a run folder of `ffvo run`, or a .ply / .pcd)");
     if (out.empty()) out = input + "/lod";
   } else {
-    if (!is_file(input)) throw file_error(input, "no such file or folder");
+    if (!std::filesystem::is_regular_file(input, ec)) throw file_error(input, "no such file or folder");
     const std::string ext = lower_ext(input);
     if (ext != ".ply" && ext != ".pcd")
       throw file_error(input, "not a .ply or .pcd file (or a run folder)");

@@ -10,10 +10,10 @@
 // chunks' aligned point maps instead (inspect_command.h). --lod DIR draws a level-of-detail
 // octree (`ffvo map lod`) out of core under the point budget instead of a cloud.
 #include <sys/resource.h>
-#include <sys/stat.h>
 
 #include <algorithm>
 #include <cctype>
+#include <filesystem>
 #include <chrono>
 #include <ctime>
 #include <cmath>
@@ -174,15 +174,11 @@ bool input_is_metric(const Args& a, const std::string& lod_dir) {
   return units && units->is_string() && units->as_string() == "metres";
 }
 
-bool is_file(const std::string& path) {
-  struct stat st;
-  return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
-}
-
 // --lod DIR: a LOD folder, or a run folder holding one in lod/ (`ffvo run --lod`, `ffvo map lod RUN_DIR`).
 // Anything else goes to the reader, whose error names the file it missed.
 std::string resolve_lod_dir(const std::string& dir) {
-  if (!is_file(dir + "/lod.json") && is_file(dir + "/lod/lod.json")) return dir + "/lod";
+  std::error_code ec;  // a path that cannot be checked goes to the reader as it is
+  if (!std::filesystem::is_regular_file(dir + "/lod.json", ec) && std::filesystem::is_regular_file(dir + "/lod/lod.json", ec)) return dir + "/lod";
   return dir;
 }
 
