@@ -21,6 +21,7 @@
 #include "ffvo/viewer/lod_view.h"
 #include "ffvo/viewer/offscreen.h"
 #include "ffvo/viewer/window.h"
+#include "../common/error_message.h"
 
 using namespace ffvo::viewer;
 namespace map = ffvo::map;
@@ -181,13 +182,13 @@ std::string damaged_copy(const StreetLod& s, const std::string& name) {
   return copy;
 }
 
-std::string error_of(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const ffvo::Error& e) {
-    return e.what();
-  }
-  return "no error";
+// The street drawn from another (e.g. a damaged) octree, framed by that octree's own sample.
+Scene street_scene_of(const StreetLod& s, const map::LodOctree& lod, LodSample* sample) {
+  *sample = lod_sample(lod, 1000);
+  Scene sc = s.street.scene();
+  sc.points = sample->view();
+  sc.lod = &lod;
+  return sc;
 }
 
 }  // namespace
@@ -414,10 +415,8 @@ TEST(LodRender, ADamagedNodeIsAnErrorNamingTheFile) {
   std::string e;
   {
     map::LodOctree damaged(copy);
-    LodSample sample = lod_sample(damaged, 1000);
-    Scene sc = s.street.scene();
-    sc.points = sample.view();
-    sc.lod = &damaged;
+    LodSample sample;
+    const Scene sc = street_scene_of(s, damaged, &sample);
     RenderOptions o = bare_options();
     o.lod_error_px = 1e-9f;
     e = error_of([&] { render_offscreen(sc, top_camera(sc, 64, 48), o); });
@@ -462,10 +461,8 @@ TEST(Window, ADamagedLodNodeIsAnErrorFromTheWindowToo) {
   std::string e;
   {
     map::LodOctree damaged(copy);
-    LodSample sample = lod_sample(damaged, 1000);
-    Scene sc = s.street.scene();
-    sc.points = sample.view();
-    sc.lod = &damaged;
+    LodSample sample;
+    const Scene sc = street_scene_of(s, damaged, &sample);
     RenderOptions o = bare_options();
     o.lod_error_px = 1e-9f;
     WindowOptions w;

@@ -9,6 +9,7 @@
 #include "ffvo/runtime/error.h"
 #include "ffvo/viewer/camera.h"
 #include "ffvo/viewer/offscreen.h"
+#include "../common/error_message.h"
 
 using namespace ffvo::viewer;
 
@@ -56,15 +57,6 @@ size_t count_non_background(const Image& img) {
   size_t n = 0;
   for (size_t i = 0; i < img.rgb.size(); i += 3) n += img.rgb[i] || img.rgb[i + 1] || img.rgb[i + 2];
   return n;
-}
-
-std::string error_of(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const ffvo::Error& e) {
-    return e.what();
-  }
-  return "no error";
 }
 
 }  // namespace
