@@ -30,8 +30,11 @@ struct Bf16Kernels : Avx512Ops {
   // (v[2j'][c], v[2j'+1][c]), the missing partner of an odd last key being zero.
   static size_t k_words(int64_t n_kv, int hd) { return size_t(n_kv) * size_t(hd / 2); }
   static size_t v_words(int64_t n_kv, int hd) { return size_t((n_kv + 1) / 2) * size_t(hd); }
-  static void pack_k(const float* k, int64_t ld, int64_t j0, int64_t j1, int hd, bool,
+  static void pack_k(const AttentionArgs& a, int64_t b, int h, int64_t j0, int64_t j1, bool,
                      uint32_t* dst) {
+    const float* k = head_k(a, b, h);
+    const int64_t ld = a.ld_k;
+    const int hd = a.head_dim;
     for (int64_t j = j0; j < j1; ++j) {
       for (int c = 0; c < hd; c += 16) {
         _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + j * (hd / 2) + c / 2),
@@ -40,21 +43,28 @@ struct Bf16Kernels : Avx512Ops {
     }
   }
   // j0 is even (the driver packs in chunks of an even number of rows).
-  static void pack_v(const float* v, int64_t ld, int64_t j0, int64_t j1, int64_t n_kv, int hd,
-                     bool, uint32_t* dst) {
+  static void pack_v(const AttentionArgs& a, int64_t b, int h, int64_t j0, int64_t j1, bool,
+                     uint32_t* dst) {
+    const float* v = head_v(a, b, h);
+    const int64_t ld = a.ld_v, n_kv = a.n_kv;
+    const int hd = a.head_dim;
     for (int64_t j = j0; j < j1; j += 2) {
       const bool alone = j + 1 >= n_kv;
       for (int c = 0; c < hd; c += 16) {
-        const __m512 a = _mm512_loadu_ps(v + j * ld + c);
-        const __m512 b = alone ? _mm512_setzero_ps() : _mm512_loadu_ps(v + (j + 1) * ld + c);
-        _mm512_storeu_si512(dst + (j / 2) * hd + c, pair_bf16(a, b));
+        const __m512 even = _mm512_loadu_ps(v + j * ld + c);
+        const __m512 odd = alone ? _mm512_setzero_ps() : _mm512_loadu_ps(v + (j + 1) * ld + c);
+        _mm512_storeu_si512(dst + (j / 2) * hd + c, pair_bf16(even, odd));
       }
     }
   }
 
   template <int QV>
-  static void pack_q(const float* q, int64_t ldq, int64_t nq, int hd, bool, FlashScratch& sc) {
+  static void pack_q(const AttentionArgs& a, int64_t b, int h, int64_t i0, int64_t nq, bool,
+                     FlashScratch& sc) {
     constexpr int QT = QV * W;
+    const int hd = a.head_dim;
+    const int64_t ldq = a.ld_q;
+    const float* q = head_q(a, b, h) + i0 * ldq;
     uint32_t* qt = sc.qt.get<uint32_t>(size_t(hd / 2) * QT);
     alignas(64) uint32_t row[64];  // hd <= 128: 64 pairs
     for (int64_t i = 0; i < QT; ++i) {

@@ -48,6 +48,17 @@ struct FlashScratch {
 
 inline float round_bf16(float x) { return bf16_to_f32(f32_to_bf16(x)); }
 
+// Row 0 of head h of batch b in q, k and v.
+inline const float* head_q(const AttentionArgs& a, int64_t b, int h) {
+  return a.q + b * a.batch_q + int64_t(h) * a.head_dim;
+}
+inline const float* head_k(const AttentionArgs& a, int64_t b, int h) {
+  return a.k + b * a.batch_k + int64_t(h) * a.head_dim;
+}
+inline const float* head_v(const AttentionArgs& a, int64_t b, int h) {
+  return a.v + b * a.batch_v + int64_t(h) * a.head_dim;
+}
+
 // The keys [kv0, kv1) that queries i0 .. i0 + nq - 1 see: all, or the union of their windows
 // with kv0 rounded down to a multiple of `align`. Returns whether the call has windows.
 inline bool tile_key_range(const AttentionArgs& a, int64_t i0, int64_t nq, int64_t align,
@@ -140,10 +151,9 @@ void flash_tile(const AttentionArgs& a, bool emulate_bf16, int64_t b, int h, int
   using V = typename P::V;
   constexpr int W = P::W, QT = QV * W, KB = P::kBlockKeys;
   const int hd = a.head_dim;
-  const float* q = a.q + b * a.batch_q + i0 * a.ld_q + int64_t(h) * hd;
   float* o = a.o + b * a.batch_o + i0 * a.ld_o + int64_t(h) * hd;
 
-  P::template pack_q<QV>(q, a.ld_q, nq, hd, emulate_bf16, sc);
+  P::template pack_q<QV>(a, b, h, i0, nq, emulate_bf16, sc);
 
   int64_t kv0, kv1;  // blocks start on an even key: the bf16 value pairs are (2j, 2j+1)
   const bool windowed = tile_key_range(a, i0, nq, 2, &kv0, &kv1);
@@ -239,8 +249,7 @@ void flash_multi_tile(const AttentionArgs& a, bool emulate_bf16, int64_t b, int 
   float* s[NT];
   float* ot[NT];
   for (int t = 0; t < nsub; ++t) {
-    const float* q = a.q + b * a.batch_q + (i0 + int64_t(t) * QT) * a.ld_q + int64_t(h) * hd;
-    P::template pack_q<QV>(q, a.ld_q, QT, hd, emulate_bf16, sc[t]);
+    P::template pack_q<QV>(a, b, h, i0 + int64_t(t) * QT, QT, emulate_bf16, sc[t]);
     s[t] = sc[t].s.get<float>(size_t(KB) * QT);
     ot[t] = sc[t].ot.get<float>(size_t(hd) * QT);
     memset(ot[t], 0, sizeof(float) * size_t(hd) * QT);
@@ -324,8 +333,8 @@ void flash_run(const AttentionArgs& a, bool emulate_bf16, ThreadPool* pool) {
   const int nt = a.kv_begin ? 1 : MultiTiles<P>::value;
   ScopedArray<FlashScratch> scratch(static_cast<size_t>(n_threads) * size_t(nt));
   auto pack = [&](int64_t b, int h, int64_t j0, int64_t j1, Word* kp, Word* vp) {
-    P::pack_k(a.k + b * a.batch_k + int64_t(h) * hd, a.ld_k, j0, j1, hd, emulate_bf16, kp);
-    P::pack_v(a.v + b * a.batch_v + int64_t(h) * hd, a.ld_v, j0, j1, a.n_kv, hd, emulate_bf16, vp);
+    P::pack_k(a, b, h, j0, j1, emulate_bf16, kp);
+    P::pack_v(a, b, h, j0, j1, emulate_bf16, vp);
   };
   auto tile = [&](int64_t b, int h, int64_t i0, int64_t nq, const Word* kp, const Word* vp,
                   int thread) {
@@ -384,19 +393,22 @@ struct F32Kernels : Ops {
       }
     }
   }
-  static void pack_k(const float* k, int64_t ld, int64_t j0, int64_t j1, int hd, bool round,
+  static void pack_k(const AttentionArgs& a, int64_t b, int h, int64_t j0, int64_t j1, bool round,
                      float* dst) {
-    pack_rows(k, ld, j0, j1, hd, round, dst);
+    pack_rows(head_k(a, b, h), a.ld_k, j0, j1, a.head_dim, round, dst);
   }
-  static void pack_v(const float* v, int64_t ld, int64_t j0, int64_t j1, int64_t, int hd,
-                     bool round, float* dst) {
-    pack_rows(v, ld, j0, j1, hd, round, dst);
+  static void pack_v(const AttentionArgs& a, int64_t b, int h, int64_t j0, int64_t j1, bool round,
+                     float* dst) {
+    pack_rows(head_v(a, b, h), a.ld_v, j0, j1, a.head_dim, round, dst);
   }
 
   template <int QV>
-  static void pack_q(const float* q, int64_t ldq, int64_t nq, int hd, bool round,
+  static void pack_q(const AttentionArgs& a, int64_t b, int h, int64_t i0, int64_t nq, bool round,
                      FlashScratch& sc) {
     constexpr int QT = QV * W;
+    const int hd = a.head_dim;
+    const int64_t ldq = a.ld_q;
+    const float* q = head_q(a, b, h) + i0 * ldq;
     float* qt = sc.qt.get<float>(size_t(hd) * QT);
     for (int c = 0; c < hd; ++c) {
       for (int64_t i = 0; i < QT; ++i) {

@@ -25,6 +25,19 @@ struct Avx512Ops {
   static V exp(V x) { return v512::exp_ps(x); }
 };
 
+// The f32 kernel's policy (also the int8 kernel's softmax and value pass): key blocks of 64,
+// the lazy base-2 softmax and four query tiles per pass over K and V (attn_flash_driver.h), as
+// the AVX2 kernel has since session 6. Blocks of 128 keys (the bf16 kernel's) put a 32 KiB V
+// block and 32 KiB of P in the value pass: more than a 48 KiB L1; 64 keys keep both in it.
+struct Avx512F32Ops : Avx512Ops {
+  static constexpr int kBlockKeys = 64;
+  static constexpr bool kLazySoftmax = true;
+  static constexpr int kMultiTiles = 4;  // 256 queries per pass over K and V
+  static V exp2(V x) { return v512::exp2_ps(x); }
+  static V exp2z(V x) { return v512::exp2z_ps(x); }
+  static bool any_gt(V a, V b) { return _mm512_cmp_ps_mask(a, b, _CMP_GT_OQ) != 0; }
+};
+
 }  // namespace
 }  // namespace kern
 }  // namespace ffvo

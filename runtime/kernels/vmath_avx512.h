@@ -36,6 +36,32 @@ static inline __m512 exp_ps(__m512 x) {
   return _mm512_maskz_mov_ps(keep, _mm512_scalef_ps(p, n));
 }
 
+// 2^x for x <= 127 (the lazy softmax of attn_flash_driver.h): the same rounding, degree-5
+// polynomial (relative error 2.4e-7, p(0) = 1) and exponent-bit add as v256::exp2_ps, so both
+// ISA levels give the same values. x is clamped at -126 (result ~2^-126, not 0: below rounding
+// in a softmax sum that holds a term >= 1); exp2z_ps gives exactly 0 for x < -126 (masked).
+static inline __m512 exp2_ps(__m512 x) {
+  const __m512 magic = _mm512_set1_ps(12582912.0f);  // 1.5 * 2^23: x + magic rounds x
+  x = _mm512_max_ps(x, _mm512_set1_ps(-126.0f));
+  const __m512 t = _mm512_add_ps(x, magic);
+  const __m512 f = _mm512_sub_ps(x, _mm512_sub_ps(t, magic));
+  __m512 p = _mm512_set1_ps(1.327647129073739e-03f);
+  p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(9.675540961325169e-03f));
+  p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(5.550713092088699e-02f));
+  p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(2.402212023735046e-01f));
+  p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(6.931469440460205e-01f));
+  p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(1.0f));
+  // t's bits are 0x4B400000 + n; shifted left by 23 they leave n << 23 (the rest wraps out),
+  // which added to p's bits multiplies p by 2^n (p in [0.7, 1.42], n >= -126: no wrap).
+  const __m512i e = _mm512_slli_epi32(_mm512_castps_si512(t), 23);
+  return _mm512_castsi512_ps(_mm512_add_epi32(_mm512_castps_si512(p), e));
+}
+
+static inline __m512 exp2z_ps(__m512 x) {
+  const __mmask16 keep = _mm512_cmp_ps_mask(x, _mm512_set1_ps(-126.0f), _CMP_GE_OQ);
+  return _mm512_maskz_mov_ps(keep, exp2_ps(x));
+}
+
 // GELU(x) = 0.5 x (1 + erf(x/sqrt2)). |x/sqrt2| < 0.5: odd Taylor series of erf (abs error
 // 1e-11). Otherwise through erfc(z) = t exp(-z^2 - 1.26551223 + t P(t)), t = 1/(1 + z/2)
 // (Numerical Recipes' Chebyshev fit, relative error 1.2e-7 for z >= 0), so the negative tail
