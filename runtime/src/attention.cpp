@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "attention_int8.h"
 #include "attn_kernels.h"
 #include "kernels_neon.h"
 #include "ffvo/runtime/cpu.h"
@@ -98,21 +99,78 @@ bool attention_bf16_fast() {
   return bf16_arithmetic_fast();
 }
 
+const char* attention_precision_name(AttnPrecision p) {
+  switch (p) {
+    case AttnPrecision::BF16: return "bf16";
+    case AttnPrecision::INT8: return "int8";
+    default: return "f32";
+  }
+}
+
+bool attention_int8_fast() {
+#if defined(__x86_64__) || defined(_M_X64)
+  return active_isa() >= Isa::Vnni;
+#else
+  return false;
+#endif
+}
+
+namespace {
+
+// The f32 kernel's name at the active level, with what a precision adds to it.
+const char* f32_kernel_name(Isa isa, bool bf16, bool int8) {
+#if defined(__x86_64__) || defined(_M_X64)
+  if (isa >= Isa::Avx512) {
+    return bf16 ? "flash_f32_avx512_bf16rounded" : int8 ? "flash_f32_avx512_int8qk" : "flash_f32_avx512";
+  }
+  if (isa >= Isa::Avx2) {
+    return bf16 ? "flash_f32_avx2_bf16rounded" : int8 ? "flash_f32_avx2_int8qk" : "flash_f32_avx2";
+  }
+#endif
+#if defined(__aarch64__)
+  if (isa >= Isa::Neon) {
+    return bf16 ? "flash_f32_neon_bf16rounded" : int8 ? "flash_f32_neon_int8qk" : "flash_f32_neon";
+  }
+#endif
+  (void)isa;
+  return bf16 ? "flash_f32_generic_bf16rounded" : int8 ? "flash_f32_generic_int8qk" : "flash_f32_generic";
+}
+
+// The f32 flash kernel of the active level (emulate_bf16: the BF16 precision's rounding).
+void run_f32_kernel(const AttentionArgs& a, bool emulate_bf16, ThreadPool* pool) {
+#if defined(__x86_64__) || defined(_M_X64)
+  const Isa isa = active_isa();
+  if (isa >= Isa::Avx512) return kern::attn_flash_avx512(a, emulate_bf16, pool);
+  if (isa >= Isa::Avx2) return kern::attn_flash_avx2(a, emulate_bf16, pool);
+#endif
+#if defined(__aarch64__)
+  if (active_isa() >= Isa::Neon) return kern::attn_flash_neon(a, emulate_bf16, pool);
+#endif
+  kern::attn_flash_generic(a, emulate_bf16, pool);
+}
+
+void run_int8(const AttentionArgs& a, ThreadPool* pool) {
+  const Int8QueryKeys qk(a, pool);
+#if defined(__x86_64__) || defined(_M_X64)
+  if (attention_int8_fast()) return kern::attn_flash_int8_vnni(a, qk.view(), pool);
+#endif
+  std::vector<float> q, k;
+  run_f32_kernel(qk.dequantized(a, &q, &k), false, pool);
+}
+
+}  // namespace
+
 const char* attention_kernel_name(AttnPrecision precision) {
   if (reference_requested()) return "reference";
   const Isa isa = active_isa();
   const bool bf16 = precision == AttnPrecision::BF16;
+  const bool int8 = precision == AttnPrecision::INT8;
 #if defined(__x86_64__) || defined(_M_X64)
+  if (int8 && isa >= Isa::Vnni) return "flash_int8qk_vnni";
   if (bf16 && amx_attention(isa)) return "flash_bf16_amx";
   if (bf16 && isa >= Isa::Bf16) return "flash_bf16_vdpbf16ps";
-  if (isa >= Isa::Avx512) return bf16 ? "flash_f32_avx512_bf16rounded" : "flash_f32_avx512";
-  if (isa >= Isa::Avx2) return bf16 ? "flash_f32_avx2_bf16rounded" : "flash_f32_avx2";
 #endif
-#if defined(__aarch64__)
-  if (isa >= Isa::Neon) return bf16 ? "flash_f32_neon_bf16rounded" : "flash_f32_neon";
-#endif
-  (void)isa;
-  return bf16 ? "flash_f32_generic_bf16rounded" : "flash_f32_generic";
+  return f32_kernel_name(isa, bf16, int8);
 }
 
 void attention(const AttentionArgs& a, ThreadPool* pool) {
@@ -127,23 +185,24 @@ void attention(const AttentionArgs& a, ThreadPool* pool) {
     attention_reference(a, pool);
     return;
   }
+  if (a.precision == AttnPrecision::INT8) return run_int8(a, pool);
   const bool bf16 = a.precision == AttnPrecision::BF16;
 #if defined(__x86_64__) || defined(_M_X64)
   const Isa isa = active_isa();
   if (bf16 && amx_attention(isa)) return kern::attn_flash_amx_bf16(a, pool);
   if (bf16 && isa >= Isa::Bf16) return kern::attn_flash_bf16(a, pool);
-  if (isa >= Isa::Avx512) return kern::attn_flash_avx512(a, bf16, pool);
-  if (isa >= Isa::Avx2) return kern::attn_flash_avx2(a, bf16, pool);
 #endif
-#if defined(__aarch64__)
-  if (active_isa() >= Isa::Neon) return kern::attn_flash_neon(a, bf16, pool);
-#endif
-  kern::attn_flash_generic(a, bf16, pool);
+  run_f32_kernel(a, bf16, pool);
 }
 
 void attention_reference(const AttentionArgs& a, ThreadPool* pool) {
   check(a);
   if (a.n_q == 0) return;
+  if (a.precision == AttnPrecision::INT8) {
+    const Int8QueryKeys qk(a, pool);
+    std::vector<float> q, k;
+    return attention_reference(qk.dequantized(a, &q, &k), pool);
+  }
   const bool bf16 = a.precision == AttnPrecision::BF16;
   auto rd = [bf16](float x) { return bf16 ? double(bf16_to_f32(f32_to_bf16(x))) : double(x); };
   const int hd = a.head_dim;

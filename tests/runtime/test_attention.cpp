@@ -1,6 +1,7 @@
 // Flash attention (the active ISA level's kernel) against the unfused double-precision
-// reference: self / cross attention, per-query windows, head_dim 16..128, batches, 1 to 40,000
-// keys, thread-count independence, the FFVO_ATTN switch and argument errors.
+// reference at each precision (F32, BF16, INT8): self / cross attention, per-query windows,
+// head_dim 16..128, batches, 1 to 40,000 keys, thread-count independence, the FFVO_ATTN switch
+// and argument errors; INT8 also against F32 (its quantization error, and the key smoothing).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -103,7 +104,7 @@ struct Problem {
     }
     if (std::getenv("FFVO_TEST_VERBOSE")) {
       std::printf("  n_q %lld n_kv %lld hd %d %s: rel err %.3g\n", (long long)n_q, (long long)n_kv,
-                  hd, p == AttnPrecision::F32 ? "f32" : "bf16", err / std::max(mag, 1e-30));
+                  hd, ffvo::attention_precision_name(p), err / std::max(mag, 1e-30));
     }
     return err / std::max(mag, 1e-30);
   }
@@ -113,14 +114,24 @@ struct Problem {
 // output magnitude are expected; the f32 bound is the one the spec asks for.
 constexpr double kTolF32 = 1e-5;
 constexpr double kTolBf16 = 1e-2;  // measured worst 2.2e-3 (40,000 keys)
+// INT8 against its own reference (the same integers and scales, dequantized, in double): the
+// kernel's integer dot is exact, so only f32 roundings differ, as for F32.
+constexpr double kTolInt8 = 1e-5;
+
+constexpr AttnPrecision kPrecisions[] = {AttnPrecision::F32, AttnPrecision::BF16,
+                                         AttnPrecision::INT8};
+double tol_of(AttnPrecision p) {
+  return p == AttnPrecision::F32 ? kTolF32 : p == AttnPrecision::BF16 ? kTolBf16 : kTolInt8;
+}
 
 class AttentionTest : public ::testing::Test {
  protected:
   void SetUp() override {
     ffvo::set_max_isa(ffvo::Isa::Bf16);  // re-reads the FFVO_MAX_ISA cap of this ctest entry
-    std::printf("[ attention kernels: f32 %s, bf16 %s ]\n",
+    std::printf("[ attention kernels: f32 %s, bf16 %s, int8 %s ]\n",
                 ffvo::attention_kernel_name(AttnPrecision::F32),
-                ffvo::attention_kernel_name(AttnPrecision::BF16));
+                ffvo::attention_kernel_name(AttnPrecision::BF16),
+                ffvo::attention_kernel_name(AttnPrecision::INT8));
   }
   ffvo::ThreadPool pool{2};
 };
@@ -132,12 +143,11 @@ TEST_F(AttentionTest, SelfAttentionShapes) {
                         {2, 257, 2, 64}, {1, 300, 1, 80}, {1, 412, 2, 64}};
   uint32_t seed = 1;
   for (const Case& c : cases) {
-    for (AttnPrecision p : {AttnPrecision::F32, AttnPrecision::BF16}) {
+    for (AttnPrecision p : kPrecisions) {
       Problem pr(c.batch, c.n, c.n, c.heads, c.hd, false, seed++);
       const double e = pr.run_and_compare(p, &pool);
-      EXPECT_LE(e, p == AttnPrecision::F32 ? kTolF32 : kTolBf16)
-          << "batch " << c.batch << " n " << c.n << " heads " << c.heads << " hd " << c.hd
-          << (p == AttnPrecision::F32 ? " f32" : " bf16");
+      EXPECT_LE(e, tol_of(p)) << "batch " << c.batch << " n " << c.n << " heads " << c.heads
+                              << " hd " << c.hd << " " << ffvo::attention_precision_name(p);
     }
   }
 }
@@ -148,11 +158,11 @@ TEST_F(AttentionTest, CrossAttentionShapes) {
                         {63, 1000, 1, 16}, {97, 131, 3, 64}, {200, 2, 1, 64}};
   uint32_t seed = 100;
   for (const Case& c : cases) {
-    for (AttnPrecision p : {AttnPrecision::F32, AttnPrecision::BF16}) {
+    for (AttnPrecision p : kPrecisions) {
       Problem pr(2, c.n_q, c.n_kv, c.heads, c.hd, true, seed++);
       const double e = pr.run_and_compare(p, &pool);
-      EXPECT_LE(e, p == AttnPrecision::F32 ? kTolF32 : kTolBf16)
-          << "n_q " << c.n_q << " n_kv " << c.n_kv << " hd " << c.hd;
+      EXPECT_LE(e, tol_of(p)) << "n_q " << c.n_q << " n_kv " << c.n_kv << " hd " << c.hd << " "
+                              << ffvo::attention_precision_name(p);
     }
   }
 }
@@ -166,6 +176,7 @@ TEST_F(AttentionTest, LargeScoresAndGrowingMax) {
   }
   EXPECT_LE(pr.run_and_compare(AttnPrecision::F32, &pool), kTolF32);
   EXPECT_LE(pr.run_and_compare(AttnPrecision::BF16, &pool), kTolBf16);
+  EXPECT_LE(pr.run_and_compare(AttnPrecision::INT8, &pool), kTolInt8);
 }
 
 TEST_F(AttentionTest, PerQueryWindows) {
@@ -183,6 +194,7 @@ TEST_F(AttentionTest, PerQueryWindows) {
   pr.set_windows(b, e);
   EXPECT_LE(pr.run_and_compare(AttnPrecision::F32, &pool), kTolF32);
   EXPECT_LE(pr.run_and_compare(AttnPrecision::BF16, &pool), kTolBf16);
+  EXPECT_LE(pr.run_and_compare(AttnPrecision::INT8, &pool), kTolInt8);
 
   // Arbitrary windows, including single keys and windows far apart inside one query tile.
   Problem pr2(1, 150, 600, 1, 32, true, 12);
@@ -196,16 +208,53 @@ TEST_F(AttentionTest, PerQueryWindows) {
   pr2.set_windows(b2, e2);
   EXPECT_LE(pr2.run_and_compare(AttnPrecision::F32, &pool), kTolF32);
   EXPECT_LE(pr2.run_and_compare(AttnPrecision::BF16, &pool), kTolBf16);
+  EXPECT_LE(pr2.run_and_compare(AttnPrecision::INT8, &pool), kTolInt8);
 }
 
 TEST_F(AttentionTest, FortyThousandKeys) {
   Problem pr(1, 3, 40000, 1, 64, true, 21);
   EXPECT_LE(pr.run_and_compare(AttnPrecision::F32, &pool), kTolF32);
   EXPECT_LE(pr.run_and_compare(AttnPrecision::BF16, &pool), kTolBf16);
+  EXPECT_LE(pr.run_and_compare(AttnPrecision::INT8, &pool), kTolInt8);
+}
+
+// max |o_int8 - o_f32| / max |o_f32|, both from the double-precision reference: the error the
+// INT8 precision's quantization itself makes (kernel and reference agree to kTolInt8 above).
+double int8_error_vs_f32(Problem& pr, ffvo::ThreadPool* pool) {
+  std::vector<float> f32(pr.o.size(), 0.0f), i8(pr.o.size(), 0.0f);
+  AttentionArgs a = pr.a;
+  a.precision = AttnPrecision::F32;
+  a.o = f32.data();
+  ffvo::attention_reference(a, pool);
+  a.precision = AttnPrecision::INT8;
+  a.o = i8.data();
+  ffvo::attention(a, pool);
+  double err = 0, mag = 0;
+  for (size_t k = 0; k < f32.size(); ++k) {
+    err = std::max(err, double(std::fabs(i8[k] - f32[k])));
+    mag = std::max(mag, double(std::fabs(f32[k])));
+  }
+  return err / std::max(mag, 1e-30);
+}
+
+// The quantization error of INT8 against F32 is small, and the same whether or not the keys
+// share a large channel bias: the mean subtraction removes it before quantization (without
+// it, a bias of 20 would leave each key's own part a few of the 127 levels).
+TEST_F(AttentionTest, Int8ErrorAgainstF32AndKeySmoothing) {
+  Problem plain(1, 200, 3000, 2, 64, true, 61);
+  const double e_plain = int8_error_vs_f32(plain, &pool);
+  Problem biased(1, 200, 3000, 2, 64, true, 61);
+  for (int64_t j = 0; j < biased.n_kv; ++j) {
+    for (int64_t c = 0; c < 2 * 64; ++c) biased.qkv[size_t(j * biased.a.ld_k + 2 * 64 + c)] += 20.0f;
+  }
+  const double e_biased = int8_error_vs_f32(biased, &pool);
+  std::printf("  int8 vs f32: %.3g (keys with a channel bias of 20: %.3g)\n", e_plain, e_biased);
+  EXPECT_LE(e_plain, 2e-2);
+  EXPECT_LE(e_biased, 1.5 * e_plain + 1e-3);
 }
 
 TEST_F(AttentionTest, BitwiseIndependentOfThreadCount) {
-  for (AttnPrecision p : {AttnPrecision::F32, AttnPrecision::BF16}) {
+  for (AttnPrecision p : kPrecisions) {
     Problem pr(2, 150, 150, 3, 64, false, 31);
     pr.a.precision = p;
     std::vector<std::vector<float>> outs;

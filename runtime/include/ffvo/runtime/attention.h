@@ -18,6 +18,12 @@
 //         an emulation with the same rounding below it);
 //         the online softmax and all accumulation stay f32. Expect ~1e-2 relative error
 //         against f32, as the upstream bf16 pipeline (spec/pi3.md 7).
+//   INT8  q.k^T in int8, as SageAttention: k is smoothed by its mean over the keys of each
+//         (batch, head) (softmax is blind to the per-query constant this subtracts), q and k
+//         get one scale per row (max |x| / 127, round to nearest even); the softmax and p.v
+//         stay f32. vpdpbusd at the Vnni level; below it the same integers and scales run as
+//         dequantized f32 (an emulation, for tests and A/B runs, slower than F32).
+//         Exact rules: runtime/src/attention_int8.h.
 //
 // Both inner products (q.k^T and p.v) run on a register-blocked microkernel (per ISA level),
 // not on scalar dot products. Work is split over (batch x head x query tile), each output row
@@ -33,7 +39,10 @@ namespace ffvo {
 
 class ThreadPool;
 
-enum class AttnPrecision : uint8_t { F32 = 0, BF16 = 1 };
+enum class AttnPrecision : uint8_t { F32 = 0, BF16 = 1, INT8 = 2 };
+
+// "f32", "bf16", "int8".
+const char* attention_precision_name(AttnPrecision p);
 
 struct AttentionArgs {
   const float* q = nullptr;  // [batch][n_q][ld_q], head h at columns h*head_dim
@@ -59,13 +68,16 @@ void attention(const AttentionArgs& args, ThreadPool* pool = nullptr);
 
 // The unfused reference: per query row, all its scores are materialised, softmaxed in double
 // and applied to v in double (bf16 precision rounds q, k, v and p to bf16 first). Slow; for
-// tests and the A/B switch.
+// tests and the A/B switch. INT8 precision: the reference on the dequantized int8 q and k.
 void attention_reference(const AttentionArgs& args, ThreadPool* pool = nullptr);
 
 // Whether BF16 attention is the faster precision here: AMX tiles (TDPBF16PS, the Bf16 level
 // with AMX-BF16, FFVO_AMX not 0) or a CPU where vdpbf16ps is fast (bf16_arithmetic_fast()).
 // The model's `auto` attention precision follows it for quantized blobs.
 bool attention_bf16_fast();
+
+// Whether INT8 attention has its own kernel here (the Vnni level): elsewhere it is an emulation.
+bool attention_int8_fast();
 
 // Name of the kernel attention() would run now ("flash_f32_avx512", "reference", ...).
 const char* attention_kernel_name(AttnPrecision precision);
