@@ -1,11 +1,12 @@
-// Flash-attention benchmark: ffvo::attention() at head_dim 64, f32 and bf16, against the
+// Flash-attention benchmark: ffvo::attention() at head_dim 64, f32, bf16 and int8, against the
 // register-loop peak of the arithmetic each kernel uses (ffvo/runtime/peak.h, picked from the
 // kernel's name: FMA ymm / zmm or NEON fmla for f32; vdpbf16ps, or TDPBF16PS where the bf16
 // kernel runs on AMX tiles) measured in the same process right before each block (the host is
 // shared; % of peak is the figure that survives the noise). Also LayerNorm -> per-token
 // quantize in GB/s.
 //
-//   bench_attention [--threads 1,2] [--reps 3] [--n 8192] [--heads 1] [--ld 3072] [--only f32|bf16]
+//   bench_attention [--threads 1,2] [--reps 3] [--n 8192] [--heads 1] [--ld 3072]
+//                   [--only f32|bf16|int8]
 //
 // q, k and v are column slices of one qkv buffer with row stride --ld (3072 = a 16-head
 // model's fused qkv output), as the model calls it.
@@ -61,7 +62,7 @@ double peak_per_cpu_second(PeakKind k) {
 int main(int argc, char** argv) {
   std::vector<int> threads = {1, 2};
   int reps = 3, heads = 1;
-  std::string only;  // "f32" or "bf16": run one precision (for profiling)
+  std::string only;  // "f32", "bf16" or "int8": run one precision (for profiling)
   int64_t n = 8192, ld = 3072;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
@@ -79,9 +80,10 @@ int main(int argc, char** argv) {
   const int hd = 64;
   if (ld < 3 * heads * hd) ld = 3 * heads * hd;
   const bool have_bf16 = detected_isa() >= Isa::Bf16;
-  std::printf("cpu: %s; isa %s; f32 kernel %s; bf16 kernel %s\n", cpu_features().brand.c_str(),
-              isa_name(active_isa()), attention_kernel_name(AttnPrecision::F32),
-              attention_kernel_name(AttnPrecision::BF16));
+  std::printf("cpu: %s; isa %s; f32 kernel %s; bf16 kernel %s; int8 kernel %s\n",
+              cpu_features().brand.c_str(), isa_name(active_isa()),
+              attention_kernel_name(AttnPrecision::F32), attention_kernel_name(AttnPrecision::BF16),
+              attention_kernel_name(AttnPrecision::INT8));
 
   std::vector<float> qkv(size_t(n * ld)), out(size_t(n * heads * hd));
   // Cheap deterministic values in [-1, 1) (a normal RNG over 100 MB took longer than the runs).
@@ -110,23 +112,31 @@ int main(int argc, char** argv) {
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
   for (int t : threads) {
     ThreadPool pool(t);
-    for (AttnPrecision p : {AttnPrecision::F32, AttnPrecision::BF16}) {
+    for (AttnPrecision p : {AttnPrecision::F32, AttnPrecision::BF16, AttnPrecision::INT8}) {
       if (p == AttnPrecision::BF16 && !have_bf16) continue;
-      if (!only.empty() && only != (p == AttnPrecision::F32 ? "f32" : "bf16")) continue;
+      if (p == AttnPrecision::INT8 && !attention_int8_fast()) continue;  // no emulation timings
+      if (!only.empty() && only != attention_precision_name(p)) continue;
       a.precision = p;
-      // Each kernel against the peak of the instruction it computes with.
+      // Each kernel against the peak of the instruction it computes with. The int8 kernel runs
+      // q.k^T (half the FLOPs) on vpdpbusd and p.v on FMA: its peak is the rate with both
+      // halves at their loops' peaks, 2 / (1 / vnni + 1 / fma).
       const PeakKind pk = peak_for_attention(p);
+      const bool mixed = p == AttnPrecision::INT8;
+      const PeakKind pf = peak_for_attention(AttnPrecision::F32);
+      auto combine = [&](double vnni, double fma) { return mixed ? 2.0 / (1.0 / vnni + 1.0 / fma) : vnni; };
       std::vector<double> gf, gc, peaks, cpeaks;
       for (int r = 0; r < reps; ++r) {  // peak and kernel interleaved, rep by rep
-        peaks.push_back(measure_peak(pk, t, 0.2));
-        cpeaks.push_back(peak_per_cpu_second(pk));
+        peaks.push_back(combine(measure_peak(pk, t, 0.2), mixed ? measure_peak(pf, t, 0.2) : 0));
+        cpeaks.push_back(combine(peak_per_cpu_second(pk), mixed ? peak_per_cpu_second(pf) : 0));
         const Timing tm = time_call([&] { attention(a, &pool); }, 0.3);
         gf.push_back(flops / tm.wall * 1e-9);
         gc.push_back(flops / tm.cpu * 1e-9);
       }
       const Stats g = stats_of(gf), c = stats_of(gc), pw = stats_of(peaks), pc = stats_of(cpeaks);
+      const std::string peak_name =
+          mixed ? std::string(peak_kind_name(pk)) + "+" + peak_kind_name(pf) : peak_kind_name(pk);
       std::printf("| attention %s (%s, peak %s) %lldx%lld hd64 heads %d | %d | %.1f | %.1f | %.1f | %.1f %% | %.1f | %.1f | %.1f %% |\n",
-                  p == AttnPrecision::F32 ? "f32" : "bf16", attention_kernel_name(p), peak_kind_name(pk),
+                  attention_precision_name(p), attention_kernel_name(p), peak_name.c_str(),
                   (long long)n, (long long)n, heads, t,
                   g.min, g.median, pw.median, 100.0 * g.median / pw.median, c.median, pc.median,
                   100.0 * c.median / pc.median);

@@ -163,7 +163,7 @@ int main(int argc, char** argv) {
                 blob.c_str(), double(st.st_size) / (1 << 20), wmib, ws.n_linear[int(WeightType::F32)],
                 ws.n_linear[int(WeightType::BF16)], ws.n_linear[int(WeightType::F16)],
                 ws.n_linear[int(WeightType::S8)], ws.packed_views, net.weights().precision().c_str(),
-                net.attention_precision() == AttnPrecision::BF16 ? "bf16" : "f32",
+                attention_precision_name(net.attention_precision()),
                 isa_name(active_isa()), gemm_kernel_name(WeightType::S8),
                 attention_kernel_name(net.attention_precision()));
     const ffvo_bench::PeakKind pk = model_peak(net.weights());

@@ -56,6 +56,8 @@ Model::Model(const std::string& blob_path, const ModelOptions& opts) {
     ctx_.attn = AttnPrecision::F32;
   } else if (opts.attention == "bf16") {
     ctx_.attn = AttnPrecision::BF16;
+  } else if (opts.attention == "int8") {
+    ctx_.attn = AttnPrecision::INT8;
   } else if (opts.attention == "auto") {
     // bf16 attention only where it is the fast kernel (AMX tiles, or vdpbf16ps on CPUs where it
     // is fast): on Intel cores without AMX vdpbf16ps makes the flash kernel 0.7x the f32 one
@@ -63,7 +65,7 @@ Model::Model(const std::string& blob_path, const ModelOptions& opts) {
     ctx_.attn = weights_->precision() != "f32" && attention_bf16_fast() ? AttnPrecision::BF16
                                                                         : AttnPrecision::F32;
   } else {
-    throw Error("model: unknown attention precision '" + opts.attention + "' (auto|f32|bf16)");
+    throw Error("model: unknown attention precision '" + opts.attention + "' (auto|f32|bf16|int8)");
   }
 }
 

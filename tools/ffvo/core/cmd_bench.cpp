@@ -347,7 +347,8 @@ int cmd_bench(int argc, char** argv) {
   a.option("threads", "0", "worker threads (0: FFVO_THREADS or the affinity count)");
   a.option("attention", "auto",
            "attention precision: auto (f32 for an f32 blob; otherwise bf16 where it is the fast "
-           "kernel: AMX tiles, AMD Zen 4/5; else f32), f32, bf16");
+           "kernel: AMX tiles, AMD Zen 4/5; else f32), f32, bf16, int8 (q.k^T in int8: vpdpbusd "
+           "on AVX512-VNNI, an emulation elsewhere)");
   a.option("seed", "1", "seed of the synthetic frames");
   a.option("input", "",
            "frames from this safetensors file (tensor 'frames', (T,3,H,W) in [0,1]) instead of "
@@ -458,7 +459,7 @@ int cmd_bench(int argc, char** argv) {
   struct stat fst{};
   const double blob_mib = ::stat(blob.c_str(), &fst) == 0 ? double(fst.st_size) / (1 << 20) : 0;
   const model::WeightSummary& ws = net.weights().summary();
-  const char* attn_name = net.attention_precision() == AttnPrecision::BF16 ? "bf16" : "f32";
+  const char* attn_name = attention_precision_name(net.attention_precision());
 
   if (a.has("json")) {
     Json j = Json::object();

@@ -27,7 +27,8 @@ namespace ffvo::model {
 struct ModelOptions {
   int threads = 0;  // 0: the global pool (FFVO_THREADS or the affinity count)
   // Attention precision: "auto" = f32 for an f32 blob; for quantized blobs bf16 where it is
-  // the fast kernel (runtime/attention.h: attention_bf16_fast), else f32.
+  // the fast kernel (runtime/attention.h: attention_bf16_fast), else f32. "int8": q.k^T in
+  // int8 (SageAttention-style, runtime/attention.h), only when asked for.
   std::string attention = "auto";
   // Encoder and heads one frame per thread (each frame's work single-threaded, in its own
   // scratch arena) instead of every op split over the threads: the per-frame ops of small
