@@ -118,11 +118,12 @@ int main(int argc, char** argv) {
       if (!only.empty() && only != attention_precision_name(p)) continue;
       a.precision = p;
       // Each kernel against the peak of the instruction it computes with. The int8 kernel runs
-      // q.k^T (half the FLOPs) on vpdpbusd and p.v on FMA: its peak is the rate with both
-      // halves at their loops' peaks, 2 / (1 / vnni + 1 / fma).
+      // q.k^T (half the FLOPs) on vpdpbusd and p.v on FMA (vdpbf16ps at the Bf16 level): its
+      // peak is the rate with both halves at their loops' peaks, 2 / (1 / vnni + 1 / pv).
       const PeakKind pk = peak_for_attention(p);
       const bool mixed = p == AttnPrecision::INT8;
-      const PeakKind pf = peak_for_attention(AttnPrecision::F32);
+      const bool pv_bf16 = mixed && std::strstr(attention_kernel_name(p), "bf16pv") != nullptr;
+      const PeakKind pf = pv_bf16 ? PeakKind::Avx512Bf16 : peak_for_attention(AttnPrecision::F32);
       auto combine = [&](double vnni, double fma) { return mixed ? 2.0 / (1.0 / vnni + 1.0 / fma) : vnni; };
       std::vector<double> gf, gc, peaks, cpeaks;
       for (int r = 0; r < reps; ++r) {  // peak and kernel interleaved, rep by rep

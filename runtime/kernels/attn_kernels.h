@@ -34,6 +34,8 @@ void attn_flash_amx_bf16(const AttentionArgs& a, ThreadPool* pool);
 // INT8 precision on vpdpbusd (Vnni level): q.k^T from qk's integers and scales, the softmax
 // and p.v in f32 as flash_f32_avx512.
 void attn_flash_int8_vnni(const AttentionArgs& a, const Int8QkView& qk, ThreadPool* pool);
+// INT8 precision at the Bf16 level: q.k^T on vpdpbusd, p.v on vdpbf16ps (P and V in bf16).
+void attn_flash_int8_bf16(const AttentionArgs& a, const Int8QkView& qk, ThreadPool* pool);
 #endif
 
 }  // namespace kern

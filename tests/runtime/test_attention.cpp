@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <random>
 #include <string>
 #include <vector>
@@ -115,13 +116,16 @@ struct Problem {
 constexpr double kTolF32 = 1e-5;
 constexpr double kTolBf16 = 1e-2;  // measured worst 2.2e-3 (40,000 keys)
 // INT8 against its own reference (the same integers and scales, dequantized, in double): the
-// kernel's integer dot is exact, so only f32 roundings differ, as for F32.
-constexpr double kTolInt8 = 1e-5;
+// kernel's integer dot is exact, so only f32 roundings differ, as for F32 -- except at the Bf16
+// level, whose INT8 kernel runs p.v in bf16 (flash_int8qk_vnni_bf16pv): the BF16 bound there.
+double int8_tol() {
+  return std::strstr(ffvo::attention_kernel_name(AttnPrecision::INT8), "bf16pv") ? kTolBf16 : kTolF32;
+}
 
 constexpr AttnPrecision kPrecisions[] = {AttnPrecision::F32, AttnPrecision::BF16,
                                          AttnPrecision::INT8};
 double tol_of(AttnPrecision p) {
-  return p == AttnPrecision::F32 ? kTolF32 : p == AttnPrecision::BF16 ? kTolBf16 : kTolInt8;
+  return p == AttnPrecision::F32 ? kTolF32 : p == AttnPrecision::BF16 ? kTolBf16 : int8_tol();
 }
 
 class AttentionTest : public ::testing::Test {
@@ -176,7 +180,7 @@ TEST_F(AttentionTest, LargeScoresAndGrowingMax) {
   }
   EXPECT_LE(pr.run_and_compare(AttnPrecision::F32, &pool), kTolF32);
   EXPECT_LE(pr.run_and_compare(AttnPrecision::BF16, &pool), kTolBf16);
-  EXPECT_LE(pr.run_and_compare(AttnPrecision::INT8, &pool), kTolInt8);
+  EXPECT_LE(pr.run_and_compare(AttnPrecision::INT8, &pool), int8_tol());
 }
 
 TEST_F(AttentionTest, PerQueryWindows) {
@@ -194,7 +198,7 @@ TEST_F(AttentionTest, PerQueryWindows) {
   pr.set_windows(b, e);
   EXPECT_LE(pr.run_and_compare(AttnPrecision::F32, &pool), kTolF32);
   EXPECT_LE(pr.run_and_compare(AttnPrecision::BF16, &pool), kTolBf16);
-  EXPECT_LE(pr.run_and_compare(AttnPrecision::INT8, &pool), kTolInt8);
+  EXPECT_LE(pr.run_and_compare(AttnPrecision::INT8, &pool), int8_tol());
 
   // Arbitrary windows, including single keys and windows far apart inside one query tile.
   Problem pr2(1, 150, 600, 1, 32, true, 12);
@@ -208,18 +212,18 @@ TEST_F(AttentionTest, PerQueryWindows) {
   pr2.set_windows(b2, e2);
   EXPECT_LE(pr2.run_and_compare(AttnPrecision::F32, &pool), kTolF32);
   EXPECT_LE(pr2.run_and_compare(AttnPrecision::BF16, &pool), kTolBf16);
-  EXPECT_LE(pr2.run_and_compare(AttnPrecision::INT8, &pool), kTolInt8);
+  EXPECT_LE(pr2.run_and_compare(AttnPrecision::INT8, &pool), int8_tol());
 }
 
 TEST_F(AttentionTest, FortyThousandKeys) {
   Problem pr(1, 3, 40000, 1, 64, true, 21);
   EXPECT_LE(pr.run_and_compare(AttnPrecision::F32, &pool), kTolF32);
   EXPECT_LE(pr.run_and_compare(AttnPrecision::BF16, &pool), kTolBf16);
-  EXPECT_LE(pr.run_and_compare(AttnPrecision::INT8, &pool), kTolInt8);
+  EXPECT_LE(pr.run_and_compare(AttnPrecision::INT8, &pool), int8_tol());
 }
 
 // max |o_int8 - o_f32| / max |o_f32|, both from the double-precision reference: the error the
-// INT8 precision's quantization itself makes (kernel and reference agree to kTolInt8 above).
+// INT8 precision's quantization itself makes (kernel and reference agree to int8_tol() above).
 double int8_error_vs_f32(Problem& pr, ffvo::ThreadPool* pool) {
   std::vector<float> f32(pr.o.size(), 0.0f), i8(pr.o.size(), 0.0f);
   AttentionArgs a = pr.a;
