@@ -328,7 +328,7 @@ void print_roofline(const Roofline& r) {
 int cmd_bench(int argc, char** argv) {
   Args a(
       "ffvo bench MODEL.ffvo [--frames T] [--width W] [--height H] [--warmup N] [--iters N]\n"
-      "           [--threads N] [--attention auto|f32|bf16] [--no-peak] [--roofline] [--json]\n"
+      "           [--threads N] [--attention auto|f32|bf16|int8] [--no-peak] [--roofline] [--json]\n"
       "Runs the network on T synthetic frames (smooth moving colour patterns) of W x H: warm-up\n"
       "runs, then timed runs; reports per-frame ms (median, min), the stage split, peak RSS and\n"
       "this CPU's GEMM peak measured in the same process before and after the timed runs.\n"
@@ -348,7 +348,7 @@ int cmd_bench(int argc, char** argv) {
   a.option("attention", "auto",
            "attention precision: auto (f32 for an f32 blob; otherwise bf16 where it is the fast "
            "kernel: AMX tiles, AMD Zen 4/5; else f32), f32, bf16, int8 (q.k^T in int8: vpdpbusd "
-           "on AVX512-VNNI, an emulation elsewhere)");
+           "on AVX512-VNNI, with p.v in bf16 where AVX512-BF16; an emulation elsewhere)");
   a.option("seed", "1", "seed of the synthetic frames");
   a.option("input", "",
            "frames from this safetensors file (tensor 'frames', (T,3,H,W) in [0,1]) instead of "
@@ -390,8 +390,8 @@ int cmd_bench(int argc, char** argv) {
   if (a.has("roofline") && a.has("no-peak"))
     throw Error("--roofline needs the in-process peak measurements: leave out --no-peak");
   const std::string attn = a.str("attention");
-  if (attn != "auto" && attn != "f32" && attn != "bf16")
-    throw Error("--attention: '" + attn + "' is not one of auto, f32, bf16");
+  if (attn != "auto" && attn != "f32" && attn != "bf16" && attn != "int8")
+    throw Error("--attention: '" + attn + "' is not one of auto, f32, bf16, int8");
 
   model::ModelOptions mo;
   mo.threads = threads_opt;

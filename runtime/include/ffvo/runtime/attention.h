@@ -20,9 +20,10 @@
 //         against f32, as the upstream bf16 pipeline (spec/pi3.md 7).
 //   INT8  q.k^T in int8, as SageAttention: k is smoothed by its mean over the keys of each
 //         (batch, head) (softmax is blind to the per-query constant this subtracts), q and k
-//         get one scale per row (max |x| / 127, round to nearest even); the softmax and p.v
-//         stay f32. vpdpbusd at the Vnni level; below it the same integers and scales run as
-//         dequantized f32 (an emulation, for tests and A/B runs, slower than F32).
+//         get one scale per row (max |x| / 127, round to nearest even); the softmax stays
+//         f32. vpdpbusd at the Vnni level with p.v in f32; at the Bf16 level p.v runs on
+//         vdpbf16ps (p and v rounded to bf16, as BF16). Below Vnni the same integers and
+//         scales run as dequantized f32 (an emulation, for tests and A/B runs, slower than F32).
 //         Exact rules: runtime/src/attention_int8.h.
 //
 // Both inner products (q.k^T and p.v) run on a register-blocked microkernel (per ISA level),
@@ -76,7 +77,8 @@ void attention_reference(const AttentionArgs& args, ThreadPool* pool = nullptr);
 // The model's `auto` attention precision follows it for quantized blobs.
 bool attention_bf16_fast();
 
-// Whether INT8 attention has its own kernel here (the Vnni level): elsewhere it is an emulation.
+// Whether INT8 attention has its own kernel here (the Vnni level and above): elsewhere it is an
+// emulation. (On AMX hosts BF16 on tiles is still the faster precision: INT8 runs on vectors.)
 bool attention_int8_fast();
 
 // Name of the kernel attention() would run now ("flash_f32_avx512", "reference", ...).
