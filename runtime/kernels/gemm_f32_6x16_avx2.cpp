@@ -54,15 +54,24 @@ void tile16(const float* a, int64_t lda, const uint8_t* wp, int64_t k, int cb, f
     const uint16_t* w = reinterpret_cast<const uint16_t*>(wp) + cb * 32;  // 16 cols × 2
     const __m256i hi = _mm256_set1_epi32(int32_t(0xffff0000u));
     int64_t kk = 0;
-    for (; kk < k; kk += 2, w += 128) {
+    for (; kk + 1 < k; kk += 2, w += 128) {
       _mm_prefetch(reinterpret_cast<const char*>(w + 128 * (kPrefetchRows / 2)), _MM_HINT_T0);
-      const __m256i v0 = _mm256_load_si256(reinterpret_cast<const __m256i*>(w));
-      const __m256i v1 = _mm256_load_si256(reinterpret_cast<const __m256i*>(w + 16));
-      fma_rows<MR>(acc, a, lda, kk, _mm256_castsi256_ps(_mm256_slli_epi32(v0, 16)),
-                   _mm256_castsi256_ps(_mm256_slli_epi32(v1, 16)));
-      if (kk + 1 < k)
-        fma_rows<MR>(acc, a, lda, kk + 1, _mm256_castsi256_ps(_mm256_and_si256(v0, hi)),
-                     _mm256_castsi256_ps(_mm256_and_si256(v1, hi)));
+      const __m256i* wv = reinterpret_cast<const __m256i*>(w);
+      fma_rows<MR>(acc, a, lda, kk, _mm256_castsi256_ps(_mm256_slli_epi32(_mm256_load_si256(wv), 16)),
+                   _mm256_castsi256_ps(_mm256_slli_epi32(_mm256_load_si256(wv + 1), 16)));
+      // The odd k's weights are loaded again (the mask takes them as a memory operand) rather than
+      // kept: 12 accumulators + both raw pairs + two widened vectors + mask + broadcast are more
+      // than 16 ymm registers, and GCC spilled accumulators on every step (38 % of the FMA peak on
+      // an AMD EPYC Zen 3; 45-50 % -> 69-93 % on a Zen 5 capped at AVX2, docs/perf_gemm.md).
+      // The empty asm stops it from merging the two loads into one register.
+      asm volatile("" ::: "memory");
+      fma_rows<MR>(acc, a, lda, kk + 1, _mm256_castsi256_ps(_mm256_and_si256(hi, _mm256_load_si256(wv))),
+                   _mm256_castsi256_ps(_mm256_and_si256(hi, _mm256_load_si256(wv + 1))));
+    }
+    if (kk < k) {  // odd k: the last pair's second half is zero padding
+      const __m256i* wv = reinterpret_cast<const __m256i*>(w);
+      fma_rows<MR>(acc, a, lda, kk, _mm256_castsi256_ps(_mm256_slli_epi32(_mm256_load_si256(wv), 16)),
+                   _mm256_castsi256_ps(_mm256_slli_epi32(_mm256_load_si256(wv + 1), 16)));
     }
   }
 #pragma GCC unroll 6
