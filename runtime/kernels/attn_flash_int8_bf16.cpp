@@ -11,10 +11,7 @@ namespace ffvo {
 namespace kern {
 
 void attn_flash_int8_bf16(const AttentionArgs& a, const Int8QkView& qk, ThreadPool* pool) {
-  Int8Args args;
-  static_cast<AttentionArgs&>(args) = a;
-  args.qk = qk;
-  flash_run<Int8QkT<Bf16KernelsT<Avx512F32Ops>>>(args, false, pool);
+  run_int8qk<Bf16KernelsT<Avx512F32Ops>>(a, qk, pool);
 }
 
 }  // namespace kern

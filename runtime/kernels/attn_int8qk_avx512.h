@@ -122,6 +122,15 @@ struct Int8QkT : Base {
   }
 };
 
+// The call's arguments with its int8 q and k attached, run on Int8QkT<Base>.
+template <class Base>
+void run_int8qk(const AttentionArgs& a, const Int8QkView& qk, ThreadPool* pool) {
+  Int8Args args;
+  static_cast<AttentionArgs&>(args) = a;
+  args.qk = qk;
+  flash_run<Int8QkT<Base>>(args, false, pool);
+}
+
 }  // namespace
 }  // namespace kern
 }  // namespace ffvo
