@@ -120,17 +120,28 @@ void tile8_s8(const int16_t* aw, int64_t ldw, const int8_t* w, int64_t groups, i
 #pragma GCC unroll 6
   for (int r = 0; r < MR; ++r) acc[r][0] = acc[r][1] = _mm256_setzero_si256();
   const int8_t* wc = w + cb * 32;
+  // Each half of the group's 8 columns runs over all rows before the other: 12 accumulators +
+  // the widened weights + a broadcast + the vpmaddwd result fit 16 ymm registers only with one
+  // half's weights live at a time. With both halves live, GCC kept two accumulators on the
+  // stack (a load and a store per group; 56-58 % of the vpmaddwd peak on a Zen 5 capped at
+  // AVX2). The broadcasts are loaded again for the second half; the empty asm keeps GCC from
+  // keeping them (and the first half's weights) in registers instead.
   for (int64_t q = 0; q < groups; ++q, wc += 256) {
-    const __m256i v = _mm256_load_si256(reinterpret_cast<const __m256i*>(wc));
-    const __m256i b0 = _mm256_cvtepi8_epi16(_mm256_castsi256_si128(v));
-    const __m256i b1 = _mm256_cvtepi8_epi16(_mm256_extracti128_si256(v, 1));
+    const __m128i* wq = reinterpret_cast<const __m128i*>(wc);
+    const __m256i b0 = _mm256_cvtepi8_epi16(_mm_load_si128(wq));
 #pragma GCC unroll 6
     for (int r = 0; r < MR; ++r) {
       long long a4;
       __builtin_memcpy(&a4, aw + r * ldw + 4 * q, 8);
-      const __m256i av = _mm256_set1_epi64x(a4);
-      acc[r][0] = _mm256_add_epi32(acc[r][0], _mm256_madd_epi16(av, b0));
-      acc[r][1] = _mm256_add_epi32(acc[r][1], _mm256_madd_epi16(av, b1));
+      acc[r][0] = _mm256_add_epi32(acc[r][0], _mm256_madd_epi16(_mm256_set1_epi64x(a4), b0));
+    }
+    asm volatile("" ::: "memory");
+    const __m256i b1 = _mm256_cvtepi8_epi16(_mm_load_si128(wq + 1));
+#pragma GCC unroll 6
+    for (int r = 0; r < MR; ++r) {
+      long long a4;
+      __builtin_memcpy(&a4, aw + r * ldw + 4 * q, 8);
+      acc[r][1] = _mm256_add_epi32(acc[r][1], _mm256_madd_epi16(_mm256_set1_epi64x(a4), b1));
     }
   }
 #pragma GCC unroll 6
