@@ -44,6 +44,23 @@ void pixel_shuffle(const float* raw, int h, int w, int p, int ch, float* out) {
 
 }  // namespace
 
+namespace {
+const char* const kAttentionOptions[] = {"auto", "f32", "bf16", "int8"};
+}  // namespace
+
+bool is_attention_option(const std::string& s) {
+  for (const char* o : kAttentionOptions) {
+    if (s == o) return true;
+  }
+  return false;
+}
+
+std::string attention_options(const char* sep) {
+  std::string r;
+  for (const char* o : kAttentionOptions) r += (r.empty() ? "" : sep) + std::string(o);
+  return r;
+}
+
 Model::Model(const std::string& blob_path, const ModelOptions& opts) {
   if (opts.threads > 0) own_pool_ = std::make_unique<ThreadPool>(opts.threads);
   ctx_.pool = own_pool_ ? own_pool_.get() : &ThreadPool::global();
@@ -65,7 +82,8 @@ Model::Model(const std::string& blob_path, const ModelOptions& opts) {
     ctx_.attn = weights_->precision() != "f32" && attention_bf16_fast() ? AttnPrecision::BF16
                                                                         : AttnPrecision::F32;
   } else {
-    throw Error("model: unknown attention precision '" + opts.attention + "' (auto|f32|bf16|int8)");
+    throw Error("model: unknown attention precision '" + opts.attention + "' (" +
+                attention_options("|") + ")");
   }
 }
 

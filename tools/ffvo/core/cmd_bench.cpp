@@ -390,8 +390,8 @@ int cmd_bench(int argc, char** argv) {
   if (a.has("roofline") && a.has("no-peak"))
     throw Error("--roofline needs the in-process peak measurements: leave out --no-peak");
   const std::string attn = a.str("attention");
-  if (attn != "auto" && attn != "f32" && attn != "bf16" && attn != "int8")
-    throw Error("--attention: '" + attn + "' is not one of auto, f32, bf16, int8");
+  if (!model::is_attention_option(attn))
+    throw Error("--attention: '" + attn + "' is not one of " + model::attention_options(", "));
 
   model::ModelOptions mo;
   mo.threads = threads_opt;

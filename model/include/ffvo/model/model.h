@@ -37,6 +37,11 @@ struct ModelOptions {
   bool frame_parallel = true;
 };
 
+// Whether s is a value ModelOptions::attention takes (auto, f32, bf16, int8), and those values
+// joined by sep: the one list the model's and the CLI's checks and messages are made from.
+bool is_attention_option(const std::string& s);
+std::string attention_options(const char* sep);
+
 // Stage outputs for fidelity tests, named as the reference's stages (docs/reference.md):
 // frame >= 0: one frame's rows; frame < 0: all frames of the chunk (rows = T * per-frame rows).
 using StageHook = std::function<void(const std::string& stage, int frame, const float* data,
