@@ -15,7 +15,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <string>
 #include <vector>
 
@@ -122,7 +121,7 @@ int main(int argc, char** argv) {
       // peak is the rate with both halves at their loops' peaks, 2 / (1 / vnni + 1 / pv).
       const PeakKind pk = peak_for_attention(p);
       const bool mixed = p == AttnPrecision::INT8;
-      const bool pv_bf16 = mixed && std::strstr(attention_kernel_name(p), "bf16pv") != nullptr;
+      const bool pv_bf16 = mixed && attention_int8_pv_bf16();
       const PeakKind pf = pv_bf16 ? PeakKind::Avx512Bf16 : peak_for_attention(AttnPrecision::F32);
       auto combine = [&](double vnni, double fma) { return mixed ? 2.0 / (1.0 / vnni + 1.0 / fma) : vnni; };
       std::vector<double> gf, gc, peaks, cpeaks;

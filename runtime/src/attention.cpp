@@ -115,6 +115,14 @@ bool attention_int8_fast() {
 #endif
 }
 
+bool attention_int8_pv_bf16() {
+#if defined(__x86_64__) || defined(_M_X64)
+  return active_isa() >= Isa::Bf16;
+#else
+  return false;
+#endif
+}
+
 namespace {
 
 // The f32 kernel's name at the active level, with what a precision adds to it.
@@ -152,7 +160,7 @@ void run_f32_kernel(const AttentionArgs& a, bool emulate_bf16, ThreadPool* pool)
 void run_int8(const AttentionArgs& a, ThreadPool* pool) {
   const Int8QueryKeys qk(a, pool);
 #if defined(__x86_64__) || defined(_M_X64)
-  if (active_isa() >= Isa::Bf16) return kern::attn_flash_int8_bf16(a, qk.view(), pool);
+  if (attention_int8_pv_bf16()) return kern::attn_flash_int8_bf16(a, qk.view(), pool);
   if (attention_int8_fast()) return kern::attn_flash_int8_vnni(a, qk.view(), pool);
 #endif
   std::vector<float> q, k;
@@ -167,8 +175,8 @@ const char* attention_kernel_name(AttnPrecision precision) {
   const bool bf16 = precision == AttnPrecision::BF16;
   const bool int8 = precision == AttnPrecision::INT8;
 #if defined(__x86_64__) || defined(_M_X64)
-  if (int8 && isa >= Isa::Bf16) return "flash_int8qk_vnni_bf16pv";
-  if (int8 && isa >= Isa::Vnni) return "flash_int8qk_vnni";
+  if (int8 && attention_int8_pv_bf16()) return "flash_int8qk_vnni_bf16pv";
+  if (int8 && attention_int8_fast()) return "flash_int8qk_vnni";
   if (bf16 && amx_attention(isa)) return "flash_bf16_amx";
   if (bf16 && isa >= Isa::Bf16) return "flash_bf16_vdpbf16ps";
 #endif

@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
-#include <cstring>
 #include <random>
 #include <string>
 #include <vector>
@@ -119,7 +118,7 @@ constexpr double kTolBf16 = 1e-2;  // measured worst 2.2e-3 (40,000 keys)
 // kernel's integer dot is exact, so only f32 roundings differ, as for F32 -- except at the Bf16
 // level, whose INT8 kernel runs p.v in bf16 (flash_int8qk_vnni_bf16pv): the BF16 bound there.
 double int8_tol() {
-  return std::strstr(ffvo::attention_kernel_name(AttnPrecision::INT8), "bf16pv") ? kTolBf16 : kTolF32;
+  return ffvo::attention_int8_pv_bf16() ? kTolBf16 : kTolF32;
 }
 
 constexpr AttnPrecision kPrecisions[] = {AttnPrecision::F32, AttnPrecision::BF16,

@@ -81,6 +81,9 @@ bool attention_bf16_fast();
 // emulation. (On AMX hosts BF16 on tiles is still the faster precision: INT8 runs on vectors.)
 bool attention_int8_fast();
 
+// Whether INT8 attention runs p.v in bf16 here (vdpbf16ps, the Bf16 level), else in f32.
+bool attention_int8_pv_bf16();
+
 // Name of the kernel attention() would run now ("flash_f32_avx512", "reference", ...).
 const char* attention_kernel_name(AttnPrecision precision);
 
