@@ -42,7 +42,7 @@ def save_model(model, path, dtype=torch.float32, only_prefix=None, extra_meta=No
     for k, v in model.state_dict().items():
         if only_prefix is not None and not k.startswith(only_prefix):
             continue
-        sd[k] = v.detach().to(torch.float32 if k.startswith("image_") else dtype).contiguous()
+        sd[k] = v.detach().cpu().to(torch.float32 if k.startswith("image_") else dtype).contiguous()
     if only_prefix == "pose_decoder.":
         dicts = dicts[1:]
     meta = {"ffvo_config": config_json(dicts), "format": "pt"}

@@ -22,6 +22,7 @@ import torch  # noqa: E402
 from PIL import Image  # noqa: E402
 
 import train_common as C  # noqa: E402
+from augment import photometric, warp_indices  # noqa: E402
 from data import ClipSampler, Sequence  # noqa: E402
 from losses import geodesic, normalise_gt, pose_pair_loss, relative_poses, stage_a_loss  # noqa: E402
 
@@ -106,6 +107,37 @@ def check_losses(batch):
     check("stage-A point loss scale invariant", st["pts"] < 1e-5 and st["inlier"] > 0.99, f"{st['pts']:.2e}")
 
 
+def check_augment(data_root):
+    rng = np.random.default_rng(3)
+    clips = [warp_indices(rng, 200, 12) for _ in range(400)]
+    ok = all(len(c) == 12 and (np.diff(c) >= 0).all() and c.min() >= 0 and c.max() < 200 for c in clips)
+    check("warp_indices: 12 ordered indices inside the sequence", ok)
+    spans = np.array([c[-1] - c[0] for c in clips])
+    accel = np.mean([np.diff(c)[-4:].mean() > 1.5 * max(np.diff(c)[:4].mean(), 0.25) for c in clips])
+    still = np.mean([(np.diff(c) == 0).any() for c in clips])
+    check("warp_indices: speeds from standing still to > 3 frames / step, changing inside clips",
+          spans.min() <= 4 and spans.max() >= 30 and accel > 0.05 and still > 0.05,
+          f"span {spans.min()}..{spans.max()}, accelerating {accel:.2f}, with a stop {still:.2f}")
+    short = warp_indices(np.random.default_rng(0), 13, 12, lo=3.0, hi=3.2)
+    check("warp_indices: a fast clip fits a short sequence", short.max() <= 12 and short.min() >= 0, str(short))
+    seq = Sequence(os.path.join(data_root, "seq00"), C.HEIGHT, C.WIDTH)
+    frames = seq.images[:8]
+    a1 = photometric(np.random.default_rng(5), frames)
+    a2 = photometric(np.random.default_rng(5), frames)
+    check("photometric: same seed, same clip; uint8 of the input's shape",
+          a1.dtype == np.uint8 and a1.shape == frames.shape and (a1 == a2).all())
+    diff = np.abs(a1.astype(int) - frames.astype(int)).mean()
+    check("photometric: changes the images", diff > 1.0, f"mean |diff| {diff:.1f}")
+    g = photometric(np.random.default_rng(1), frames, grey_prob=1.0).astype(int)
+    check("photometric: grey clips have equal channels", int(np.abs(g[..., 0] - g[..., 2]).max()) <= 2)
+    plain = ClipSampler([seq], 8, 2, seed=4).sample(3)["imgs"]
+    again = ClipSampler([seq], 8, 2, seed=4, warp_prob=0.0, photo_prob=0.0).sample(3)["imgs"]
+    check("ClipSampler without augmentation draws the clips it drew before", bool(torch.equal(plain, again)))
+    aug = ClipSampler([seq], 8, 2, seed=4, warp_prob=1.0, photo_prob=1.0).sample(3)
+    check("ClipSampler with augmentation: same shapes, images in [0, 1]",
+          aug["imgs"].shape == plain.shape and float(aug["imgs"].min()) >= 0 and float(aug["imgs"].max()) <= 1)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--keep", help="keep the generated data and checkpoints in this folder")
@@ -117,6 +149,7 @@ def main():
         write_sequence(os.path.join(data, f"seq{i:02d}"), seed=i)
     batch = check_loader(data)
     check_losses(batch)
+    check_augment(data)
     here = os.path.dirname(os.path.abspath(__file__))
     ck = os.path.join(work, "ckpt")
     steps = [sys.executable, os.path.join(here, "run_training.py"), "--data", data, "--val-data", data,
@@ -130,6 +163,19 @@ def main():
     check("stage A resumes from its checkpoint", r2.returncode == 0 and "resumed" in r2.stdout
           and "step=4" in r2.stdout and "step=3 " not in r2.stdout, r2.stdout[-500:] + r2.stderr[-1000:])
     check("exported checkpoint exists", os.path.isfile(os.path.join(work, "ffvo_small.safetensors")))
+    r3 = subprocess.run([sys.executable, os.path.join(here, "train_stage_b.py"), "--backbone",
+                         os.path.join(ck, "pi3_small.safetensors"), "--data", data, "--ckpt-dir",
+                         os.path.join(work, "ckpt_aug"), "--steps", "2", "--threads", "1", "--log-every", "1",
+                         "--warp-prob", "1", "--photo-prob", "1", "--device", "cpu"],
+                        capture_output=True, text=True)
+    check("stage B with speed warp and photometric augmentation", r3.returncode == 0 and "step=2" in r3.stdout,
+          r3.stdout[-500:] + r3.stderr[-1000:])
+    if not torch.cuda.is_available():
+        r4 = subprocess.run([sys.executable, os.path.join(here, "train_stage_b.py"), "--backbone", "x",
+                             "--random", "--ckpt-dir", os.path.join(work, "ckpt_cuda"), "--device", "cuda"],
+                            capture_output=True, text=True)
+        check("--device cuda without CUDA: a clear error", r4.returncode == 2 and "not available" in r4.stderr,
+              r4.stderr[-300:])
     if not a.keep:
         shutil.rmtree(work)
     print(f"{'FAILED: ' + ', '.join(FAILED) if FAILED else 'all training checks passed'}")

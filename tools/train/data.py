@@ -18,6 +18,8 @@ import zlib
 import numpy as np
 import torch
 
+from augment import photometric, warp_indices
+
 try:
     from PIL import Image
 except ImportError as e:  # pragma: no cover - Debian: apt-get install -y python3-pil
@@ -138,13 +140,17 @@ def find_sequences(root):
 
 
 class ClipSampler:
-    """Random clips of T frames with a random stride; optionally played backwards."""
+    """Random clips of T frames with a random stride; optionally played backwards, speed-warped
+    (a share warp_prob of the clips, augment.warp_indices) and photometrically augmented (a share
+    photo_prob, augment.photometric)."""
 
-    def __init__(self, sequences, t_len, max_stride=2, seed=0, reverse_prob=0.0):
+    def __init__(self, sequences, t_len, max_stride=2, seed=0, reverse_prob=0.0, warp_prob=0.0,
+                 photo_prob=0.0):
         self.seqs = [s for s in sequences if len(s) >= t_len]
         if not self.seqs:
             raise DataError(f"no sequence has >= {t_len} frames")
         self.t_len, self.max_stride, self.reverse_prob = t_len, max_stride, reverse_prob
+        self.warp_prob, self.photo_prob = warp_prob, photo_prob
         self.rng = np.random.default_rng(seed)
 
     def add(self, seq):
@@ -155,14 +161,21 @@ class ClipSampler:
         out = {k: [] for k in ("imgs", "points", "valid", "sky", "poses")}
         for _ in range(batch):
             s = self.seqs[self.rng.integers(len(self.seqs))]
+            # The draws of the original sampler come first and unconditionally, so that with both
+            # probabilities at 0 a seed gives the same clips as before augmentation existed.
             stride = int(self.rng.integers(1, self.max_stride + 1))
             while stride > 1 and (self.t_len - 1) * stride >= len(s):
                 stride -= 1
             start = int(self.rng.integers(0, len(s) - (self.t_len - 1) * stride))
             idx = start + stride * np.arange(self.t_len)
+            if self.warp_prob > 0 and self.rng.random() < self.warp_prob:
+                idx = warp_indices(self.rng, len(s), self.t_len)
             if self.rng.random() < self.reverse_prob:
                 idx = idx[::-1].copy()
-            out["imgs"].append(torch.from_numpy(s.images[idx]).permute(0, 3, 1, 2).float() / 255.0)
+            imgs = s.images[idx]
+            if self.photo_prob > 0 and self.rng.random() < self.photo_prob:
+                imgs = photometric(self.rng, imgs)
+            out["imgs"].append(torch.from_numpy(np.ascontiguousarray(imgs)).permute(0, 3, 1, 2).float() / 255.0)
             out["points"].append(torch.from_numpy(s.points[idx]))
             out["valid"].append(torch.from_numpy(s.valid[idx]))
             out["sky"].append(torch.from_numpy(s.sky[idx]))

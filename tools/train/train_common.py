@@ -128,13 +128,30 @@ def add_run_args(ap, steps, frames, warmup, seed):
                     help="rescan --data for new sequences every N steps (data may still be rendering)")
     ap.add_argument("--max-minutes", type=float, default=0,
                     help="stop (save + export) after this many minutes even before --steps; 0 = no limit")
+    ap.add_argument("--warp-prob", type=float, default=0.0,
+                    help="share of clips walked at a drifting speed factor, 0 to 3.2x (augment.warp_indices)")
+    ap.add_argument("--photo-prob", type=float, default=0.0,
+                    help="share of clips given grey / exposure / blur / noise / JPEG (augment.photometric)")
+    ap.add_argument("--device", default="cpu",
+                    help="torch device: cpu (default) or cuda[:N]; the same code path on both")
 
 
 def parse_run_args(ap, argv):
     a = ap.parse_args(argv)
     if not a.random and not a.data:
         ap.error("give --data DIR or --random")
+    for name in ("warp_prob", "photo_prob"):
+        if not 0.0 <= getattr(a, name) <= 1.0:
+            ap.error(f"--{name.replace('_', '-')} must be within [0, 1]")
+    if a.device != "cpu" and not (a.device.startswith("cuda") and torch.cuda.is_available()):
+        ap.error(f"--device {a.device}: not available here (torch {torch.__version__}, "
+                 f"CUDA available: {torch.cuda.is_available()})")
     return a
+
+
+def to_device(batch, device):
+    """The sampler builds clips on the CPU; move them where the model is."""
+    return {k: v.to(device, non_blocking=True) for k, v in batch.items()}
 
 
 def optimizer_step(opt, loss, params, clip=1.0):

@@ -44,7 +44,8 @@ def make_sampler(a, t_len, seed):
     if a.random:
         return RandomClips(t_len, C.HEIGHT, C.WIDTH, seed)
     known = set()
-    sampler = ClipSampler(_new_sequences(a, known), t_len, a.max_stride, seed, reverse_prob=0.2)
+    sampler = ClipSampler(_new_sequences(a, known), t_len, a.max_stride, seed, reverse_prob=0.2,
+                          warp_prob=a.warp_prob, photo_prob=a.photo_prob)
     sampler.known = known
     return sampler
 
@@ -70,7 +71,7 @@ def main(argv=None):
     os.makedirs(a.ckpt_dir, exist_ok=True)
     state_path = os.path.join(a.ckpt_dir, "stage_a_last.pt")
     cfg = C.pi3_config()
-    model = C.init_for_training(Pi3(cfg))
+    model = C.init_for_training(Pi3(cfg)).to(a.device)
     opt = torch.optim.AdamW(model.parameters(), lr=a.lr, weight_decay=0.05, betas=(0.9, 0.95))
     sampler = make_sampler(a, a.frames, a.seed)
     step = 0
@@ -105,7 +106,7 @@ def main(argv=None):
             g["lr"] = C.lr_at(step, a.lr, a.warmup, a.steps)
         if step % a.refresh_every == 0:
             refresh_sampler(a, sampler)
-        batch = sampler.sample(a.batch)
+        batch = C.to_device(sampler.sample(a.batch), a.device)
         out = model(batch["imgs"])
         loss, stats = stage_a_loss(out, batch)
         if not torch.isfinite(loss):

@@ -28,11 +28,15 @@ def parse(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--backbone", required=True, help="stage-A pi3 safetensors")
     C.add_run_args(ap, steps=3000, frames=12, warmup=200, seed=1)
+    ap.add_argument("--export-only", action="store_true",
+                    help="write ffvo_small.safetensors from <ckpt-dir>/stage_b_last.pt as it stands, no training "
+                         "(to evaluate a run that is still going: copy the state to another folder first)")
     return C.parse_run_args(ap, argv)
 
 
 def main(argv=None):
     a = parse(argv)
+    a.resume = a.resume or a.export_only
     torch.set_num_threads(a.threads)
     torch.manual_seed(a.seed)
     os.makedirs(a.ckpt_dir, exist_ok=True)
@@ -44,6 +48,7 @@ def main(argv=None):
     if unexpected or any(not k.startswith("pose_decoder.") for k in missing):
         raise RuntimeError(f"{a.backbone}: backbone does not fit: {unexpected[:3]} {missing[:3]}")
     C.init_for_training(model.pose_decoder, "pose_decoder.")
+    model.to(a.device)
     for name, p in model.named_parameters():
         p.requires_grad_(name.startswith("pose_decoder."))
     params = list(model.pose_decoder.parameters())
@@ -68,6 +73,10 @@ def main(argv=None):
                      sampler_rng=sampler.rng.bit_generator.state if hasattr(sampler, "rng") else None,
                      torch_rng=torch.get_rng_state(), config=pdc.to_dict())
 
+    if a.export_only:
+        if step == 0:
+            sys.exit(f"train_stage_b: --export-only: no state {state_path} to export")
+        a.steps = step
     last_save = t_start = time.time()
     stopped_early = False
     model.eval()                 # frozen backbone (no dropout anywhere; eval only documents intent)
@@ -81,7 +90,7 @@ def main(argv=None):
             g["lr"] = C.lr_at(step, a.lr, a.warmup, a.steps)
         if step % a.refresh_every == 0:
             refresh_sampler(a, sampler)
-        batch = sampler.sample(a.batch)
+        batch = C.to_device(sampler.sample(a.batch), a.device)
         b, t = batch["imgs"].shape[:2]
         with torch.no_grad():
             feat, h, w = model.backbone(batch["imgs"])
@@ -97,7 +106,8 @@ def main(argv=None):
         if step % a.save_every == 0 or time.time() - last_save > 60 * a.save_minutes:
             save()
             last_save = time.time()
-    save()
+    if not a.export_only:
+        save()
     out_path = os.path.join(a.ckpt_dir, "ffvo_small.safetensors")
     save_model(model, out_path, extra_meta={"training": f"stage B, {step} steps on {a.backbone}"})
     print(f"wrote {out_path}", flush=True)
