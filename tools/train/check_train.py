@@ -170,6 +170,13 @@ def main():
                         capture_output=True, text=True)
     check("stage B with speed warp and photometric augmentation", r3.returncode == 0 and "step=2" in r3.stdout,
           r3.stdout[-500:] + r3.stderr[-1000:])
+    r5 = subprocess.run([sys.executable, os.path.join(here, "train_stage_a.py"), "--data", data, "--ckpt-dir",
+                         os.path.join(work, "ckpt_ft"), "--steps", "1", "--threads", "1", "--log-every", "1",
+                         "--init-from", os.path.join(ck, "pi3_small.safetensors"), "--photo-prob", "1"],
+                        capture_output=True, text=True)
+    check("stage A fine-tunes from a finished backbone (--init-from)",
+          r5.returncode == 0 and "initialised from" in r5.stdout and "step=1" in r5.stdout,
+          r5.stdout[-500:] + r5.stderr[-1000:])
     if not torch.cuda.is_available():
         r4 = subprocess.run([sys.executable, os.path.join(here, "train_stage_b.py"), "--backbone", "x",
                              "--random", "--ckpt-dir", os.path.join(work, "ckpt_cuda"), "--device", "cuda"],

@@ -19,7 +19,7 @@ import torch  # noqa: E402
 
 import train_common as C  # noqa: E402
 from train_common import EXIT_TIME_LIMIT  # noqa: E402
-from checkpoint import save_model  # noqa: E402
+from checkpoint import load_model, save_model  # noqa: E402
 from data import ClipSampler, RandomClips, Sequence, find_sequences  # noqa: E402
 from losses import stage_a_loss  # noqa: E402
 from pi3_ref import Pi3  # noqa: E402
@@ -61,6 +61,9 @@ def refresh_sampler(a, sampler):
 def parse(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     C.add_run_args(ap, steps=5000, frames=8, warmup=300, seed=0)
+    ap.add_argument("--init-from", help="start from these weights (a stage-A pi3_small.safetensors) instead of "
+                                        "the from-scratch init, with a fresh optimiser and schedule: fine-tuning "
+                                        "a finished backbone, e.g. on augmented clips; ignored when resuming")
     return C.parse_run_args(ap, argv)
 
 
@@ -71,7 +74,14 @@ def main(argv=None):
     os.makedirs(a.ckpt_dir, exist_ok=True)
     state_path = os.path.join(a.ckpt_dir, "stage_a_last.pt")
     cfg = C.pi3_config()
-    model = C.init_for_training(Pi3(cfg)).to(a.device)
+    model = C.init_for_training(Pi3(cfg))
+    if a.init_from and not (a.resume and os.path.isfile(state_path)):
+        src = load_model(a.init_from)
+        if src.cfg.to_dict() != cfg.to_dict():
+            sys.exit(f"train_stage_a: {a.init_from}: its config differs from train_common.TRAIN_PI3")
+        model.load_state_dict(src.state_dict())
+        print(f"initialised from {a.init_from}", flush=True)
+    model.to(a.device)
     opt = torch.optim.AdamW(model.parameters(), lr=a.lr, weight_decay=0.05, betas=(0.9, 0.95))
     sampler = make_sampler(a, a.frames, a.seed)
     step = 0
