@@ -166,10 +166,21 @@ def main():
     r3 = subprocess.run([sys.executable, os.path.join(here, "train_stage_b.py"), "--backbone",
                          os.path.join(ck, "pi3_small.safetensors"), "--data", data, "--ckpt-dir",
                          os.path.join(work, "ckpt_aug"), "--steps", "2", "--threads", "1", "--log-every", "1",
-                         "--warp-prob", "1", "--photo-prob", "1", "--device", "cpu"],
+                         "--warp-prob", "1", "--photo-prob", "1", "--device", "cpu", "--trans-units", "points"],
                         capture_output=True, text=True)
-    check("stage B with speed warp and photometric augmentation", r3.returncode == 0 and "step=2" in r3.stdout,
+    check("stage B with speed warp, photometric augmentation, point units", r3.returncode == 0 and "step=2" in r3.stdout,
           r3.stdout[-500:] + r3.stderr[-1000:])
+    joint = os.path.join(work, "ckpt_joint")
+    r6 = subprocess.run([sys.executable, os.path.join(here, "train_joint.py"), "--init",
+                         os.path.join(work, "ckpt_aug", "ffvo_small.safetensors"), "--data", data, "--ckpt-dir", joint,
+                         "--steps", "2", "--threads", "1", "--log-every", "1"], capture_output=True, text=True)
+    check("stage C (joint fine-tune) runs and exports", r6.returncode == 0 and "step=2" in r6.stdout
+          and os.path.isfile(os.path.join(joint, "ffvo_small.safetensors")), r6.stdout[-500:] + r6.stderr[-1000:])
+    r7 = subprocess.run([sys.executable, os.path.join(here, "probe_speed.py"), "--model",
+                         os.path.join(joint, "ffvo_small.safetensors"), "--data", data, "--clips", "4",
+                         "--frames", "8", "--threads", "1"], capture_output=True, text=True)
+    check("probe_speed reports the three heads", r7.returncode == 0 and "aux_step" in r7.stdout and "pi3" in r7.stdout,
+          r7.stdout[-500:] + r7.stderr[-1000:])
     r5 = subprocess.run([sys.executable, os.path.join(here, "train_stage_a.py"), "--data", data, "--ckpt-dir",
                          os.path.join(work, "ckpt_ft"), "--steps", "1", "--threads", "1", "--log-every", "1",
                          "--init-from", os.path.join(ck, "pi3_small.safetensors"), "--photo-prob", "1"],

@@ -95,8 +95,20 @@ def stage_a_loss(out, batch, lambda_r=1.0, lambda_t=100.0, conf_weight=0.05, cam
     return total, stats
 
 
-def stage_b_loss(poses, aux_poses, batch, window, lambda_r=1.0, lambda_t=100.0):
-    """FFVO L = L_rel (all ordered pairs) + L_aux (each t, t' in N(t) inside the clip)."""
+def scale_translations(poses, s):
+    """poses (B, ..., 4, 4) with their translations multiplied by s (B,)."""
+    shape = (s.shape[0],) + (1,) * (poses.dim() - 3)
+    t = poses[..., :3, 3] * s.reshape(shape)
+    return torch.cat([torch.cat([poses[..., :3, :3], t[..., None]], -1), poses[..., 3:, :]], -2)
+
+
+def stage_b_loss(poses, aux_poses, batch, window, lambda_r=1.0, lambda_t=100.0, point_scale=None):
+    """FFVO L = L_rel (all ordered pairs) + L_aux (each t, t' in N(t) inside the clip).
+    point_scale (B,), optional: the frozen backbone's point-alignment scale s* of each clip; the
+    predicted translations are multiplied by it before the comparison, as stage A does for pi3's
+    camera head, so the decoder answers in the backbone's point units instead of scene units."""
+    if point_scale is not None:
+        poses, aux_poses = scale_translations(poses, point_scale), scale_translations(aux_poses, point_scale)
     _, gt_poses = normalise_gt(batch)
     gt_rel = relative_poses(gt_poses)                      # [b, t', t]
     b, t = poses.shape[:2]

@@ -20,7 +20,8 @@ import train_common as C  # noqa: E402
 from train_common import EXIT_TIME_LIMIT  # noqa: E402
 from checkpoint import load_model, save_model  # noqa: E402
 from ffvo_ref import FFVO, aux_to_poses  # noqa: E402
-from losses import stage_b_loss  # noqa: E402
+from losses import normalise_gt, point_alignment_scale, stage_b_loss  # noqa: E402
+from pi3_ref import patch_positions  # noqa: E402
 from train_stage_a import make_sampler, refresh_sampler  # noqa: E402
 
 
@@ -28,10 +29,26 @@ def parse(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--backbone", required=True, help="stage-A pi3 safetensors")
     C.add_run_args(ap, steps=3000, frames=12, warmup=200, seed=1)
+    ap.add_argument("--trans-units", choices=["scene", "points"], default="scene",
+                    help="scene: translations against the scene-normalised ground truth (spec/ffvo.md 3); points: "
+                         "multiplied by the frozen backbone's per-clip point-alignment scale first, as pi3's "
+                         "camera head is trained (the decoder then answers in the points' unit)")
     ap.add_argument("--export-only", action="store_true",
                     help="write ffvo_small.safetensors from <ckpt-dir>/stage_b_last.pt as it stands, no training "
                          "(to evaluate a run that is still going: copy the state to another folder first)")
     return C.parse_run_args(ap, argv)
+
+
+def backbone_point_scale(model, feat, batch, b, t, h, w):
+    """s* (B,) aligning the frozen backbone's local points to the clip's normalised ground truth. Stage A
+    clamps it to [0.1, 10] against a feedback loop through trainable points; here the points are frozen
+    and the trained backbone's s* sits at 7-12 (half the clips above 10), so the clamp is only a guard."""
+    pos = patch_positions(h, w, model.cfg.dec_registers, device=feat.device)
+    raw = model.point_head(model.point_decoder(feat, pos), h, w)
+    z = torch.exp(raw[..., 2:3])
+    local = torch.cat([raw[..., :2] * z, z], dim=-1)
+    gt_pts, _ = normalise_gt(batch)
+    return point_alignment_scale(local.reshape(gt_pts.shape), gt_pts, batch["valid"], lo=1e-2, hi=1e3)
 
 
 def main(argv=None):
@@ -94,9 +111,10 @@ def main(argv=None):
         b, t = batch["imgs"].shape[:2]
         with torch.no_grad():
             feat, h, w = model.backbone(batch["imgs"])
+            s_pts = backbone_point_scale(model, feat, batch, b, t, h, w) if a.trans_units == "points" else None
         out = model.pose_decoder(feat, b, t, h, w)
         aux = aux_to_poses(out["aux"], pdc.pd_window)
-        loss, stats = stage_b_loss(out["poses"], aux, batch, pdc.pd_window)
+        loss, stats = stage_b_loss(out["poses"], aux, batch, pdc.pd_window, point_scale=s_pts)
         if not torch.isfinite(loss):
             raise RuntimeError(f"stage B: non-finite loss at step {step}: {stats}")
         gn = C.optimizer_step(opt, loss, params)
