@@ -36,12 +36,15 @@ def parse(argv=None):
     ap.add_argument("--backbone-lr-scale", type=float, default=0.25,
                     help="backbone learning rate as a fraction of --lr (the decoder's)")
     ap.add_argument("--a-weight", type=float, default=1.0, help="weight of stage A's losses")
+    ap.add_argument("--export-only", action="store_true",
+                    help="write ffvo_small.safetensors from <ckpt-dir>/joint_last.pt as it stands, no training")
     C.add_run_args(ap, steps=1000, frames=12, warmup=100, seed=2)
     return C.parse_run_args(ap, argv)
 
 
 def main(argv=None):
     a = parse(argv)
+    a.resume = a.resume or a.export_only
     torch.set_num_threads(a.threads)
     torch.manual_seed(a.seed)
     os.makedirs(a.ckpt_dir, exist_ok=True)
@@ -65,6 +68,10 @@ def main(argv=None):
             sampler.rng.bit_generator.state = st["sampler_rng"]
         torch.set_rng_state(st["torch_rng"])
         print(f"resumed {state_path} at step {step}", flush=True)
+    if a.export_only:
+        if step == 0:
+            sys.exit(f"train_joint: --export-only: no state {state_path} to export")
+        a.steps = step
     log = C.Logger(os.path.join(a.ckpt_dir, "joint_log.jsonl"))
     window = model.pose_decoder.cfg.pd_window
     print(f"stage C: {sum(p.numel() for p in dec):,} decoder + {sum(p.numel() for p in rest):,} backbone "
@@ -102,7 +109,8 @@ def main(argv=None):
         if step % a.save_every == 0 or time.time() - last_save > 60 * a.save_minutes:
             save()
             last_save = time.time()
-    save()
+    if not a.export_only:
+        save()
     out_path = os.path.join(a.ckpt_dir, "ffvo_small.safetensors")
     save_model(model, out_path, extra_meta={"training": f"stage C (joint), {step} steps from {a.init}"})
     print(f"wrote {out_path}", flush=True)
