@@ -176,6 +176,13 @@ def main():
                          "--steps", "2", "--threads", "1", "--log-every", "1"], capture_output=True, text=True)
     check("stage C (joint fine-tune) runs and exports", r6.returncode == 0 and "step=2" in r6.stdout
           and os.path.isfile(os.path.join(joint, "ffvo_small.safetensors")), r6.stdout[-500:] + r6.stderr[-1000:])
+    os.remove(os.path.join(joint, "ffvo_small.safetensors"))
+    r8 = subprocess.run([sys.executable, os.path.join(here, "train_joint.py"), "--export-only", "--init",
+                         os.path.join(work, "ckpt_aug", "ffvo_small.safetensors"), "--random", "--ckpt-dir", joint],
+                        capture_output=True, text=True)
+    check("stage C --export-only writes the checkpoint of the saved state", r8.returncode == 0
+          and "resumed" in r8.stdout and os.path.isfile(os.path.join(joint, "ffvo_small.safetensors")),
+          r8.stdout[-500:] + r8.stderr[-1000:])
     r7 = subprocess.run([sys.executable, os.path.join(here, "probe_speed.py"), "--model",
                          os.path.join(joint, "ffvo_small.safetensors"), "--data", data, "--clips", "4",
                          "--frames", "8", "--threads", "1"], capture_output=True, text=True)
