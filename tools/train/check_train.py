@@ -168,7 +168,8 @@ def main():
                          os.path.join(work, "ckpt_aug"), "--steps", "2", "--threads", "1", "--log-every", "1",
                          "--warp-prob", "1", "--photo-prob", "1", "--device", "cpu", "--trans-units", "points"],
                         capture_output=True, text=True)
-    check("stage B with speed warp, photometric augmentation, point units", r3.returncode == 0 and "step=2" in r3.stdout,
+    check("stage B with speed warp, photometric augmentation, point units",
+          r3.returncode == 0 and "step=2" in r3.stdout,
           r3.stdout[-500:] + r3.stderr[-1000:])
     joint = os.path.join(work, "ckpt_joint")
     r6 = subprocess.run([sys.executable, os.path.join(here, "train_joint.py"), "--init",

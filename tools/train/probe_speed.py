@@ -14,7 +14,6 @@ a correlation near 0.
       [--clips 60] [--warp-prob 1] [--frames 12] [--json OUT.json]
 """
 import argparse
-import json
 import os
 import sys
 
@@ -78,10 +77,7 @@ def main():
         r = res[name]
         print(f"  {name:9s} CV {r['cv']:.3f}  correlation {r['corr']:+.3f}  mean / ground truth {r['mean_ratio']:.3f}")
     if a.json:
-        tmp = a.json + ".tmp"
-        with open(tmp, "w") as f:
-            json.dump(res, f, indent=1)
-        os.replace(tmp, a.json)
+        C.write_json(a.json, res)
 
 
 if __name__ == "__main__":

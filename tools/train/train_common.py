@@ -91,6 +91,82 @@ def load_state(path):
     return torch.load(path, map_location="cpu")
 
 
+def write_json(path, obj):
+    """JSON written to a temporary name, then renamed: a reader never sees half a file."""
+    tmp = f"{path}.tmp.{os.getpid()}"
+    with open(tmp, "w") as f:
+        json.dump(obj, f, indent=1)
+    os.replace(tmp, path)
+
+
+def setup(a, state_name):
+    """Start of a stage: torch threads and seed, the checkpoint folder; returns the state file's path.
+    --export-only (where a stage has it) implies --resume."""
+    a.resume = a.resume or getattr(a, "export_only", False)
+    torch.set_num_threads(a.threads)
+    torch.manual_seed(a.seed)
+    os.makedirs(a.ckpt_dir, exist_ok=True)
+    return os.path.join(a.ckpt_dir, state_name)
+
+
+def restore(state_path, module, opt, sampler, key="model"):
+    """Resume from a saved state: module's weights (stored under `key`), the optimiser, the sampler's
+    and torch's RNG. Returns the saved step."""
+    st = load_state(state_path)
+    module.load_state_dict(st[key])
+    opt.load_state_dict(st["opt"])
+    if st.get("sampler_rng") is not None and hasattr(sampler, "rng"):
+        sampler.rng.bit_generator.state = st["sampler_rng"]
+    torch.set_rng_state(st["torch_rng"])
+    print(f"resumed {state_path} at step {st['step']}", flush=True)
+    return st["step"]
+
+
+def sampler_rng(sampler):
+    """The sampler's RNG state for save_state (None for random clips)."""
+    return sampler.rng.bit_generator.state if hasattr(sampler, "rng") else None
+
+
+def train_loop(a, step, opt, params, sampler, refresh, loss_fn, save, log, name, lr_scales=None):
+    """The loop every stage runs from `step` to a.steps: learning-rate schedule (times lr_scales per
+    parameter group), new sequences picked up every a.refresh_every steps, loss_fn(batch) -> (loss,
+    stats), one optimiser step, a log line every a.log_every steps, save(step) every a.save_every
+    steps and every a.save_minutes. Returns (step, stopped by --max-minutes)."""
+    scales = lr_scales or [1.0] * len(opt.param_groups)
+    last_save = t_start = time.time()
+    while step < a.steps:
+        if a.max_minutes and time.time() - t_start > 60 * a.max_minutes:
+            print(f"time limit of {a.max_minutes} min reached at step {step}; resume to continue", flush=True)
+            return step, True
+        for g, s in zip(opt.param_groups, scales):
+            g["lr"] = s * lr_at(step, a.lr, a.warmup, a.steps)
+        if step % a.refresh_every == 0:
+            refresh(a, sampler)
+        loss, stats = loss_fn(to_device(sampler.sample(a.batch), a.device))
+        if not torch.isfinite(loss):
+            raise RuntimeError(f"{name}: non-finite loss at step {step}: {stats}")
+        gn = optimizer_step(opt, loss, params)
+        step += 1
+        if step % a.log_every == 0 or step == a.steps:
+            log.log(step, {**stats, "grad_norm": gn, "lr": opt.param_groups[0]["lr"]})
+        if step % a.save_every == 0 or time.time() - last_save > 60 * a.save_minutes:
+            save(step)
+            last_save = time.time()
+    return step, False
+
+
+def finish(model, out_path, training_note, stopped_early, save=None):
+    """End of a stage: the last state (save(), unless export-only: None), the exported checkpoint,
+    and EXIT_TIME_LIMIT when --max-minutes stopped it."""
+    from checkpoint import save_model
+    if save is not None:
+        save()
+    save_model(model, out_path, extra_meta={"training": training_note})
+    print(f"wrote {out_path}", flush=True)
+    if stopped_early:
+        sys.exit(EXIT_TIME_LIMIT)
+
+
 class Logger:
     """Appends one JSON line per log step (and echoes a short line)."""
 

@@ -16,15 +16,13 @@ Saves <ckpt-dir>/joint_last.pt (whole model + optimiser), writes <ckpt-dir>/ffvo
 import argparse
 import os
 import sys
-import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import torch  # noqa: E402
 
 import train_common as C  # noqa: E402
-from train_common import EXIT_TIME_LIMIT  # noqa: E402
-from checkpoint import load_model, save_model  # noqa: E402
+from checkpoint import load_model  # noqa: E402
 from ffvo_ref import aux_to_poses  # noqa: E402
 from losses import stage_a_loss, stage_b_loss  # noqa: E402
 from train_stage_a import make_sampler, refresh_sampler  # noqa: E402
@@ -44,11 +42,7 @@ def parse(argv=None):
 
 def main(argv=None):
     a = parse(argv)
-    a.resume = a.resume or a.export_only
-    torch.set_num_threads(a.threads)
-    torch.manual_seed(a.seed)
-    os.makedirs(a.ckpt_dir, exist_ok=True)
-    state_path = os.path.join(a.ckpt_dir, "joint_last.pt")
+    state_path = C.setup(a, "joint_last.pt")
     model = load_model(a.init)
     if not hasattr(model, "pose_decoder"):
         sys.exit(f"train_joint: {a.init}: no pose_decoder.* tensors (run stage B first)")
@@ -60,14 +54,7 @@ def main(argv=None):
     sampler = make_sampler(a, a.frames, a.seed)
     step = 0
     if a.resume and os.path.isfile(state_path):
-        st = C.load_state(state_path)
-        model.load_state_dict(st["model"])
-        opt.load_state_dict(st["opt"])
-        step = st["step"]
-        if st.get("sampler_rng") is not None and hasattr(sampler, "rng"):
-            sampler.rng.bit_generator.state = st["sampler_rng"]
-        torch.set_rng_state(st["torch_rng"])
-        print(f"resumed {state_path} at step {step}", flush=True)
+        step = C.restore(state_path, model, opt, sampler, "model")
     if a.export_only:
         if step == 0:
             sys.exit(f"train_joint: --export-only: no state {state_path} to export")
@@ -77,45 +64,22 @@ def main(argv=None):
     print(f"stage C: {sum(p.numel() for p in dec):,} decoder + {sum(p.numel() for p in rest):,} backbone "
           f"parameters, T={a.frames}, steps {step}..{a.steps}", flush=True)
 
-    def save():
-        C.save_state(state_path, model=model.state_dict(), opt=opt.state_dict(), step=step,
-                     sampler_rng=sampler.rng.bit_generator.state if hasattr(sampler, "rng") else None,
+    def save(at):
+        C.save_state(state_path, model=model.state_dict(), opt=opt.state_dict(), step=at,
+                     sampler_rng=C.sampler_rng(sampler),
                      torch_rng=torch.get_rng_state())
 
-    last_save = t_start = time.time()
-    stopped_early = False
-    params = dec + rest
-    while step < a.steps:
-        if a.max_minutes and time.time() - t_start > 60 * a.max_minutes:
-            print(f"time limit of {a.max_minutes} min reached at step {step}; resume to continue", flush=True)
-            stopped_early = True
-            break
-        for g, s in zip(opt.param_groups, scales):
-            g["lr"] = s * C.lr_at(step, a.lr, a.warmup, a.steps)
-        if step % a.refresh_every == 0:
-            refresh_sampler(a, sampler)
-        batch = C.to_device(sampler.sample(a.batch), a.device)
+    def loss_fn(batch):
         out = model(batch["imgs"])
         l_a, st_a = stage_a_loss(out, batch)
         l_b, st_b = stage_b_loss(out["ffvo_poses"], aux_to_poses(out["aux"], window), batch, window)
-        loss = l_b + a.a_weight * l_a
-        if not torch.isfinite(loss):
-            raise RuntimeError(f"stage C: non-finite loss at step {step}: {st_a} {st_b}")
-        gn = C.optimizer_step(opt, loss, params)
-        step += 1
-        if step % a.log_every == 0 or step == a.steps:
-            log.log(step, {**st_b, **{"a_" + k: v for k, v in st_a.items()}, "grad_norm": gn,
-                           "lr": opt.param_groups[0]["lr"]})
-        if step % a.save_every == 0 or time.time() - last_save > 60 * a.save_minutes:
-            save()
-            last_save = time.time()
-    if not a.export_only:
-        save()
-    out_path = os.path.join(a.ckpt_dir, "ffvo_small.safetensors")
-    save_model(model, out_path, extra_meta={"training": f"stage C (joint), {step} steps from {a.init}"})
-    print(f"wrote {out_path}", flush=True)
-    if stopped_early:
-        sys.exit(EXIT_TIME_LIMIT)
+        return l_b + a.a_weight * l_a, {**st_b, **{"a_" + k: v for k, v in st_a.items()}}
+
+    step, stopped_early = C.train_loop(a, step, opt, dec + rest, sampler, refresh_sampler, loss_fn, save, log,
+                                       "stage C", lr_scales=scales)
+    C.finish(model, os.path.join(a.ckpt_dir, "ffvo_small.safetensors"), f"stage C (joint), {step} steps from {a.init}",
+             stopped_early,
+             None if a.export_only else lambda: save(step))
 
 
 if __name__ == "__main__":

@@ -75,7 +75,8 @@ def main(argv=None):
             print(f"time limit reached at step {step}", flush=True)
             break
     out_path = os.path.join(a.ckpt_dir, "ffvo_small.safetensors")
-    save_model(model, out_path, extra_meta={"training": f"pi3 camera branch retrained on the frozen backbone of {a.init}"})
+    save_model(model, out_path,
+               extra_meta={"training": f"pi3 camera branch retrained on the frozen backbone of {a.init}"})
     print(f"wrote {out_path}", flush=True)
 
 

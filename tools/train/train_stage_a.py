@@ -18,8 +18,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import torch  # noqa: E402
 
 import train_common as C  # noqa: E402
-from train_common import EXIT_TIME_LIMIT  # noqa: E402
-from checkpoint import load_model, save_model  # noqa: E402
+from checkpoint import load_model  # noqa: E402
 from data import ClipSampler, RandomClips, Sequence, find_sequences  # noqa: E402
 from losses import stage_a_loss  # noqa: E402
 from pi3_ref import Pi3  # noqa: E402
@@ -69,10 +68,7 @@ def parse(argv=None):
 
 def main(argv=None):
     a = parse(argv)
-    torch.set_num_threads(a.threads)
-    torch.manual_seed(a.seed)
-    os.makedirs(a.ckpt_dir, exist_ok=True)
-    state_path = os.path.join(a.ckpt_dir, "stage_a_last.pt")
+    state_path = C.setup(a, "stage_a_last.pt")
     cfg = C.pi3_config()
     model = C.init_for_training(Pi3(cfg))
     if a.init_from and not (a.resume and os.path.isfile(state_path)):
@@ -86,54 +82,26 @@ def main(argv=None):
     sampler = make_sampler(a, a.frames, a.seed)
     step = 0
     if a.resume and os.path.isfile(state_path):
-        st = C.load_state(state_path)
-        model.load_state_dict(st["model"])
-        opt.load_state_dict(st["opt"])
-        step = st["step"]
-        if st.get("sampler_rng") is not None and hasattr(sampler, "rng"):
-            sampler.rng.bit_generator.state = st["sampler_rng"]
-        torch.set_rng_state(st["torch_rng"])
-        print(f"resumed {state_path} at step {step}", flush=True)
+        step = C.restore(state_path, model, opt, sampler, "model")
     log = C.Logger(os.path.join(a.ckpt_dir, "stage_a_log.jsonl"))
     n_params = sum(p.numel() for p in model.parameters())
     print(f"stage A: {n_params:,} parameters, {C.WIDTH}x{C.HEIGHT}, T={a.frames}, steps {step}..{a.steps}",
           flush=True)
 
-    def save():
-        C.save_state(state_path, model=model.state_dict(), opt=opt.state_dict(), step=step,
-                     sampler_rng=sampler.rng.bit_generator.state if hasattr(sampler, "rng") else None,
+    def save(at):
+        C.save_state(state_path, model=model.state_dict(), opt=opt.state_dict(), step=at,
+                     sampler_rng=C.sampler_rng(sampler),
                      torch_rng=torch.get_rng_state(), config=cfg.to_dict())
 
-    last_save = t_start = time.time()
-    stopped_early = False
     model.train()
-    while step < a.steps:
-        if a.max_minutes and time.time() - t_start > 60 * a.max_minutes:
-            print(f"time limit of {a.max_minutes} min reached at step {step}; resume to continue", flush=True)
-            stopped_early = True
-            break
-        for g in opt.param_groups:
-            g["lr"] = C.lr_at(step, a.lr, a.warmup, a.steps)
-        if step % a.refresh_every == 0:
-            refresh_sampler(a, sampler)
-        batch = C.to_device(sampler.sample(a.batch), a.device)
-        out = model(batch["imgs"])
-        loss, stats = stage_a_loss(out, batch)
-        if not torch.isfinite(loss):
-            raise RuntimeError(f"stage A: non-finite loss at step {step}: {stats}")
-        gn = C.optimizer_step(opt, loss, model.parameters())
-        step += 1
-        if step % a.log_every == 0 or step == a.steps:
-            log.log(step, {**stats, "grad_norm": gn, "lr": opt.param_groups[0]["lr"]})
-        if step % a.save_every == 0 or time.time() - last_save > 60 * a.save_minutes:
-            save()
-            last_save = time.time()
-    save()
-    out_path = os.path.join(a.ckpt_dir, "pi3_small.safetensors")
-    save_model(model, out_path, extra_meta={"training": f"stage A, {step} steps"})
-    print(f"wrote {out_path}", flush=True)
-    if stopped_early:
-        sys.exit(EXIT_TIME_LIMIT)
+
+    def loss_fn(batch):
+        return stage_a_loss(model(batch["imgs"]), batch)
+
+    step, stopped_early = C.train_loop(a, step, opt, list(model.parameters()), sampler, refresh_sampler, loss_fn,
+                                       save, log, "stage A")
+    C.finish(model, os.path.join(a.ckpt_dir, "pi3_small.safetensors"), f"stage A, {step} steps", stopped_early,
+             lambda: save(step))
 
 
 if __name__ == "__main__":

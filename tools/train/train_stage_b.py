@@ -10,15 +10,13 @@ writes <ckpt-dir>/ffvo_small.safetensors (backbone + its pi3 camera branch + pos
 import argparse
 import os
 import sys
-import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import torch  # noqa: E402
 
 import train_common as C  # noqa: E402
-from train_common import EXIT_TIME_LIMIT  # noqa: E402
-from checkpoint import load_model, save_model  # noqa: E402
+from checkpoint import load_model  # noqa: E402
 from ffvo_ref import FFVO, aux_to_poses  # noqa: E402
 from losses import normalise_gt, point_alignment_scale, stage_b_loss  # noqa: E402
 from pi3_ref import patch_positions  # noqa: E402
@@ -53,11 +51,7 @@ def backbone_point_scale(model, feat, batch, b, t, h, w):
 
 def main(argv=None):
     a = parse(argv)
-    a.resume = a.resume or a.export_only
-    torch.set_num_threads(a.threads)
-    torch.manual_seed(a.seed)
-    os.makedirs(a.ckpt_dir, exist_ok=True)
-    state_path = os.path.join(a.ckpt_dir, "stage_b_last.pt")
+    state_path = C.setup(a, "stage_b_last.pt")
     backbone = load_model(a.backbone)
     pdc = C.pd_config()
     model = FFVO(backbone.cfg, pdc)
@@ -73,64 +67,36 @@ def main(argv=None):
     sampler = make_sampler(a, a.frames, a.seed)
     step = 0
     if a.resume and os.path.isfile(state_path):
-        st = C.load_state(state_path)
-        model.pose_decoder.load_state_dict(st["pose_decoder"])
-        opt.load_state_dict(st["opt"])
-        step = st["step"]
-        if st.get("sampler_rng") is not None and hasattr(sampler, "rng"):
-            sampler.rng.bit_generator.state = st["sampler_rng"]
-        torch.set_rng_state(st["torch_rng"])
-        print(f"resumed {state_path} at step {step}", flush=True)
+        step = C.restore(state_path, model.pose_decoder, opt, sampler, "pose_decoder")
     log = C.Logger(os.path.join(a.ckpt_dir, "stage_b_log.jsonl"))
     print(f"stage B: {sum(p.numel() for p in params):,} trainable parameters, T={a.frames}, "
           f"w={pdc.pd_window}, steps {step}..{a.steps}", flush=True)
 
-    def save():
-        C.save_state(state_path, pose_decoder=model.pose_decoder.state_dict(), opt=opt.state_dict(), step=step,
-                     sampler_rng=sampler.rng.bit_generator.state if hasattr(sampler, "rng") else None,
+    def save(at):
+        C.save_state(state_path, pose_decoder=model.pose_decoder.state_dict(), opt=opt.state_dict(), step=at,
+                     sampler_rng=C.sampler_rng(sampler),
                      torch_rng=torch.get_rng_state(), config=pdc.to_dict())
 
     if a.export_only:
         if step == 0:
             sys.exit(f"train_stage_b: --export-only: no state {state_path} to export")
         a.steps = step
-    last_save = t_start = time.time()
-    stopped_early = False
     model.eval()                 # frozen backbone (no dropout anywhere; eval only documents intent)
     model.pose_decoder.train()
-    while step < a.steps:
-        if a.max_minutes and time.time() - t_start > 60 * a.max_minutes:
-            print(f"time limit of {a.max_minutes} min reached at step {step}; resume to continue", flush=True)
-            stopped_early = True
-            break
-        for g in opt.param_groups:
-            g["lr"] = C.lr_at(step, a.lr, a.warmup, a.steps)
-        if step % a.refresh_every == 0:
-            refresh_sampler(a, sampler)
-        batch = C.to_device(sampler.sample(a.batch), a.device)
+
+    def loss_fn(batch):
         b, t = batch["imgs"].shape[:2]
         with torch.no_grad():
             feat, h, w = model.backbone(batch["imgs"])
             s_pts = backbone_point_scale(model, feat, batch, b, t, h, w) if a.trans_units == "points" else None
         out = model.pose_decoder(feat, b, t, h, w)
         aux = aux_to_poses(out["aux"], pdc.pd_window)
-        loss, stats = stage_b_loss(out["poses"], aux, batch, pdc.pd_window, point_scale=s_pts)
-        if not torch.isfinite(loss):
-            raise RuntimeError(f"stage B: non-finite loss at step {step}: {stats}")
-        gn = C.optimizer_step(opt, loss, params)
-        step += 1
-        if step % a.log_every == 0 or step == a.steps:
-            log.log(step, {**stats, "grad_norm": gn, "lr": opt.param_groups[0]["lr"]})
-        if step % a.save_every == 0 or time.time() - last_save > 60 * a.save_minutes:
-            save()
-            last_save = time.time()
-    if not a.export_only:
-        save()
-    out_path = os.path.join(a.ckpt_dir, "ffvo_small.safetensors")
-    save_model(model, out_path, extra_meta={"training": f"stage B, {step} steps on {a.backbone}"})
-    print(f"wrote {out_path}", flush=True)
-    if stopped_early:
-        sys.exit(EXIT_TIME_LIMIT)
+        return stage_b_loss(out["poses"], aux, batch, pdc.pd_window, point_scale=s_pts)
+
+    step, stopped_early = C.train_loop(a, step, opt, params, sampler, refresh_sampler, loss_fn, save, log, "stage B")
+    C.finish(model, os.path.join(a.ckpt_dir, "ffvo_small.safetensors"), f"stage B, {step} steps on {a.backbone}",
+             stopped_early,
+             None if a.export_only else lambda: save(step))
 
 
 if __name__ == "__main__":
