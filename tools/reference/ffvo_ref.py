@@ -27,6 +27,10 @@ class PoseDecoderConfig:
     pd_rope_base: float = 1000.0
     pd_ln_eps: float = 1e-6
     pd_qk_norm_eps: float = 1e-5
+    # Training experiments only (docs/ablation.md "Session 10"): 0 leaves the 1-D temporal RoPE out of
+    # the temporal blocks. Written to a checkpoint's config only when 0, and the C++ runtime knows no
+    # such key, so `ffvo convert` refuses such a checkpoint instead of running it with RoPE.
+    pd_temporal_rope: int = 1
 
     @property
     def num_cam(self):
@@ -40,7 +44,10 @@ class PoseDecoderConfig:
         return self
 
     def to_dict(self):
-        return dataclasses.asdict(self)
+        d = dataclasses.asdict(self)
+        if d["pd_temporal_rope"] == 1:
+            del d["pd_temporal_rope"]
+        return d
 
     @classmethod
     def from_dict(cls, d):
@@ -95,6 +102,7 @@ class TemporalBlock(nn.Module):
         super().__init__()
         d = cfg.pd_dim
         self.rope_base = cfg.pd_rope_base
+        self.temporal_rope = bool(cfg.pd_temporal_rope)
         self.norm_q = _layernorm(d, cfg.pd_ln_eps)
         self.norm_kv = _layernorm(d, cfg.pd_ln_eps)
         self.attn = TemporalAttention(d, cfg.pd_heads, cfg.pd_qk_norm_eps)
@@ -112,14 +120,16 @@ class TemporalBlock(nn.Module):
         frame_idx = torch.arange(t_len, device=x.device)
         q = a.q(self.norm_q(c)).reshape(b, t_len, m, nh, hd)
         q = a.q_norm(q).permute(0, 3, 1, 2, 4)                      # (B, H, T, M, hd)
-        q = rope_1d(q.reshape(b, nh, t_len * m, hd), frame_idx.repeat_interleave(m), self.rope_base)
+        if self.temporal_rope:
+            q = rope_1d(q.reshape(b, nh, t_len * m, hd), frame_idx.repeat_interleave(m), self.rope_base)
         q = q.reshape(b, nh, t_len, m, hd)
         y = torch.cat([x, c], dim=2)                                # (B, T, S+M, D)
         kv = a.kv(self.norm_kv(y)).reshape(b, t_len, s + m, 2, nh, hd)
         k = a.k_norm(kv[:, :, :, 0]).permute(0, 3, 1, 2, 4)         # (B, H, T, S+M, hd)
         v = kv[:, :, :, 1].permute(0, 3, 1, 2, 4)
-        k = rope_1d(k.reshape(b, nh, t_len * (s + m), hd), frame_idx.repeat_interleave(s + m),
-                    self.rope_base).reshape(b, nh, t_len, s + m, hd)
+        if self.temporal_rope:
+            k = rope_1d(k.reshape(b, nh, t_len * (s + m), hd), frame_idx.repeat_interleave(s + m),
+                        self.rope_base).reshape(b, nh, t_len, s + m, hd)
         outs = []
         for t in range(t_len):
             lo, hi = (0, t_len) if window is None else (max(0, t - window), min(t_len, t + window + 1))

@@ -138,6 +138,15 @@ def check_augment(data_root):
           aug["imgs"].shape == plain.shape and float(aug["imgs"].min()) >= 0 and float(aug["imgs"].max()) <= 1)
 
 
+def check_config_keys():
+    pdc = C.pd_config()
+    check("pose-decoder config: the experiment key is absent by default (checkpoints convert as before)",
+          "pd_temporal_rope" not in pdc.to_dict())
+    pdc.pd_temporal_rope = 0
+    check("pose-decoder config: --no-temporal-rope is recorded, so ffvo convert can refuse it",
+          pdc.to_dict().get("pd_temporal_rope") == 0)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--keep", help="keep the generated data and checkpoints in this folder")
@@ -150,6 +159,7 @@ def main():
     batch = check_loader(data)
     check_losses(batch)
     check_augment(data)
+    check_config_keys()
     here = os.path.dirname(os.path.abspath(__file__))
     ck = os.path.join(work, "ckpt")
     steps = [sys.executable, os.path.join(here, "run_training.py"), "--data", data, "--val-data", data,
