@@ -27,9 +27,10 @@ class PoseDecoderConfig:
     pd_rope_base: float = 1000.0
     pd_ln_eps: float = 1e-6
     pd_qk_norm_eps: float = 1e-5
-    # Training experiments only (docs/ablation.md "Session 10"): 0 leaves the 1-D temporal RoPE out of
-    # the temporal blocks. Written to a checkpoint's config only when 0, and the C++ runtime knows no
-    # such key, so `ffvo convert` refuses such a checkpoint instead of running it with RoPE.
+    # Training experiments only (docs/ablation.md "Session 10"): 1 = the 1-D temporal RoPE in every
+    # temporal block (the spec), 0 = in none, 2 = only in the local (windowed) stages. Written to a
+    # checkpoint's config only when not 1, and the C++ runtime knows no such key, so `ffvo convert`
+    # refuses such a checkpoint instead of running it with RoPE everywhere.
     pd_temporal_rope: int = 1
 
     @property
@@ -41,6 +42,8 @@ class PoseDecoderConfig:
             raise ValueError("pd_dim / pd_heads must be an integer divisible by 4")
         if self.pd_local_stages < 1:
             raise ValueError("pd_local_stages must be >= 1 (the aux head reads the last local stage)")
+        if self.pd_temporal_rope not in (0, 1, 2):
+            raise ValueError("pd_temporal_rope must be 0 (none), 1 (every stage) or 2 (local stages only)")
         return self
 
     def to_dict(self):
@@ -102,7 +105,7 @@ class TemporalBlock(nn.Module):
         super().__init__()
         d = cfg.pd_dim
         self.rope_base = cfg.pd_rope_base
-        self.temporal_rope = bool(cfg.pd_temporal_rope)
+        self.temporal_rope = cfg.pd_temporal_rope
         self.norm_q = _layernorm(d, cfg.pd_ln_eps)
         self.norm_kv = _layernorm(d, cfg.pd_ln_eps)
         self.attn = TemporalAttention(d, cfg.pd_heads, cfg.pd_qk_norm_eps)
@@ -118,16 +121,17 @@ class TemporalBlock(nn.Module):
         a = self.attn
         hd, nh = a.head_dim, a.heads
         frame_idx = torch.arange(t_len, device=x.device)
+        use_rope = self.temporal_rope == 1 or (self.temporal_rope == 2 and window is not None)
         q = a.q(self.norm_q(c)).reshape(b, t_len, m, nh, hd)
         q = a.q_norm(q).permute(0, 3, 1, 2, 4)                      # (B, H, T, M, hd)
-        if self.temporal_rope:
+        if use_rope:
             q = rope_1d(q.reshape(b, nh, t_len * m, hd), frame_idx.repeat_interleave(m), self.rope_base)
         q = q.reshape(b, nh, t_len, m, hd)
         y = torch.cat([x, c], dim=2)                                # (B, T, S+M, D)
         kv = a.kv(self.norm_kv(y)).reshape(b, t_len, s + m, 2, nh, hd)
         k = a.k_norm(kv[:, :, :, 0]).permute(0, 3, 1, 2, 4)         # (B, H, T, S+M, hd)
         v = kv[:, :, :, 1].permute(0, 3, 1, 2, 4)
-        if self.temporal_rope:
+        if use_rope:
             k = rope_1d(k.reshape(b, nh, t_len * (s + m), hd), frame_idx.repeat_interleave(s + m),
                         self.rope_base).reshape(b, nh, t_len, s + m, hd)
         outs = []

@@ -143,7 +143,7 @@ def check_config_keys():
     check("pose-decoder config: the experiment key is absent by default (checkpoints convert as before)",
           "pd_temporal_rope" not in pdc.to_dict())
     pdc.pd_temporal_rope = 0
-    check("pose-decoder config: --no-temporal-rope is recorded, so ffvo convert can refuse it",
+    check("pose-decoder config: --temporal-rope none is recorded, so ffvo convert can refuse it",
           pdc.to_dict().get("pd_temporal_rope") == 0)
 
 

@@ -31,9 +31,10 @@ def parse(argv=None):
                     help="scene: translations against the scene-normalised ground truth (spec/ffvo.md 3); points: "
                          "multiplied by the frozen backbone's per-clip point-alignment scale first, as pi3's "
                          "camera head is trained (the decoder then answers in the points' unit)")
-    ap.add_argument("--no-temporal-rope", action="store_true",
-                    help="experiment: temporal blocks without the 1-D frame-index RoPE (pd_temporal_rope 0; the "
-                         "runtime has no such decoder, so ffvo convert refuses the result)")
+    ap.add_argument("--temporal-rope", choices=["all", "none", "local"], default="all",
+                    help="experiment: the temporal blocks' 1-D frame-index RoPE in every stage (the spec), in none, "
+                         "or only in the local stages (pd_temporal_rope 1 / 0 / 2; the runtime has only 'all', so "
+                         "ffvo convert refuses the others)")
     ap.add_argument("--export-only", action="store_true",
                     help="write ffvo_small.safetensors from <ckpt-dir>/stage_b_last.pt as it stands, no training "
                          "(to evaluate a run that is still going: copy the state to another folder first)")
@@ -57,8 +58,7 @@ def main(argv=None):
     state_path = C.setup(a, "stage_b_last.pt")
     backbone = load_model(a.backbone)
     pdc = C.pd_config()
-    if a.no_temporal_rope:
-        pdc.pd_temporal_rope = 0
+    pdc.pd_temporal_rope = {"all": 1, "none": 0, "local": 2}[a.temporal_rope]
     model = FFVO(backbone.cfg, pdc)
     missing, unexpected = model.load_state_dict(backbone.state_dict(), strict=False)
     if unexpected or any(not k.startswith("pose_decoder.") for k in missing):
