@@ -107,21 +107,22 @@ const char* attention_precision_name(AttnPrecision p) {
   }
 }
 
-bool attention_int8_fast() {
+namespace {
+// Whether the active level is at least this x86 level (false on other architectures, whose INT8
+// attention is the emulation).
+bool x86_level_at_least(Isa level) {
 #if defined(__x86_64__) || defined(_M_X64)
-  return active_isa() >= Isa::Vnni;
+  return active_isa() >= level;
 #else
+  (void)level;
   return false;
 #endif
 }
+}  // namespace
 
-bool attention_int8_pv_bf16() {
-#if defined(__x86_64__) || defined(_M_X64)
-  return active_isa() >= Isa::Bf16;
-#else
-  return false;
-#endif
-}
+bool attention_int8_fast() { return x86_level_at_least(Isa::Vnni); }
+
+bool attention_int8_pv_bf16() { return x86_level_at_least(Isa::Bf16); }
 
 namespace {
 
