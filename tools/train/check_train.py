@@ -24,7 +24,8 @@ from PIL import Image  # noqa: E402
 import train_common as C  # noqa: E402
 from augment import photometric, warp_indices  # noqa: E402
 from data import ClipSampler, Sequence  # noqa: E402
-from losses import geodesic, normalise_gt, pose_pair_loss, relative_poses, stage_a_loss  # noqa: E402
+from losses import geodesic, normalise_gt, pose_pair_loss, relative_poses, scale_translations  # noqa: E402
+from losses import stage_a_loss  # noqa: E402
 
 FAILED = []
 
@@ -105,6 +106,12 @@ def check_losses(batch):
            "camera_poses": batch["poses"]}
     _, st = stage_a_loss(out, batch)
     check("stage-A point loss scale invariant", st["pts"] < 1e-5 and st["inlier"] > 0.99, f"{st['pts']:.2e}")
+    p = torch.randn(2, 3, 5, 4, 4)
+    q = scale_translations(p, torch.tensor([2.0, 3.0]))
+    check("scale_translations scales each clip's translations by its own factor, nothing else",
+          torch.allclose(q[0, ..., :3, 3], 2 * p[0, ..., :3, 3])
+          and torch.allclose(q[1, ..., :3, 3], 3 * p[1, ..., :3, 3])
+          and torch.equal(q[..., :3, :3], p[..., :3, :3]) and torch.equal(q[..., 3, :], p[..., 3, :]))
 
 
 def check_augment(data_root):

@@ -97,7 +97,7 @@ def stage_a_loss(out, batch, lambda_r=1.0, lambda_t=100.0, conf_weight=0.05, cam
 
 def scale_translations(poses, s):
     """poses (B, ..., 4, 4) with their translations multiplied by s (B,)."""
-    shape = (s.shape[0],) + (1,) * (poses.dim() - 3)
+    shape = (s.shape[0],) + (1,) * (poses.dim() - 2)     # s over the translations (B, ..., 3)
     t = poses[..., :3, 3] * s.reshape(shape)
     return torch.cat([torch.cat([poses[..., :3, :3], t[..., None]], -1), poses[..., 3:, :]], -2)
 
