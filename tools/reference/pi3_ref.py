@@ -427,15 +427,20 @@ class Pi3(nn.Module):
             stages["dec.concat"] = feat
         return feat, h, w
 
+    def point_branch(self, feat, h, w):
+        """Point decoder and head: (decoder output, raw head output, local points (x z, y z, z))."""
+        pos = patch_positions(h, w, self.cfg.dec_registers, device=feat.device)
+        pt = self.point_decoder(feat, pos)
+        raw = self.point_head(pt, h, w)
+        z = torch.exp(raw[..., 2:3])
+        return pt, raw, torch.cat([raw[..., :2] * z, z], dim=-1)
+
     def heads(self, feat, b, n, h, w, stages=None):
         cfg = self.cfg
         pos = patch_positions(h, w, cfg.dec_registers, device=feat.device)
-        pt = self.point_decoder(feat, pos)
+        pt, raw, local = self.point_branch(feat, h, w)
         cf = self.conf_decoder(feat, pos)
         cm = self.camera_decoder(feat, pos)
-        raw = self.point_head(pt, h, w)
-        z = torch.exp(raw[..., 2:3])
-        local = torch.cat([raw[..., :2] * z, z], dim=-1)
         conf = self.conf_head(cf, h, w)
         t, r9 = self.camera_head(cm)
         rot = rot9_to_so3(r9)

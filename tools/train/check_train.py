@@ -36,6 +36,20 @@ def check(name, ok, detail=""):
         FAILED.append(name)
 
 
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def run_script(name, *args):
+    """One of tools/train's scripts in a child interpreter, output captured."""
+    return subprocess.run([sys.executable, os.path.join(HERE, name), *map(str, args)], capture_output=True,
+                          text=True)
+
+
+def tail(r):
+    """The end of a child's output, for a failed check's detail."""
+    return r.stdout[-500:] + r.stderr[-1000:]
+
+
 def write_sequence(root, n_frames=20, w0=448, h0=140, seed=0):
     rng = np.random.default_rng(seed)
     for sub in ("image_2", "depth", "sky"):
@@ -167,56 +181,47 @@ def main():
     check_losses(batch)
     check_augment(data)
     check_config_keys()
-    here = os.path.dirname(os.path.abspath(__file__))
     ck = os.path.join(work, "ckpt")
-    steps = [sys.executable, os.path.join(here, "run_training.py"), "--data", data, "--val-data", data,
-             "--ckpt-dir", ck, "--steps-a", "3", "--steps-b", "2", "--threads", "1",
-             "--export", os.path.join(work, "ffvo_small.safetensors")]
-    r = subprocess.run(steps + [], capture_output=True, text=True)
+    r = run_script("run_training.py", "--data", data, "--val-data", data, "--ckpt-dir", ck, "--steps-a", 3,
+                   "--steps-b", 2, "--threads", 1, "--export", os.path.join(work, "ffvo_small.safetensors"))
     check("run_training (3 steps A, 2 steps B, eval)", r.returncode == 0, r.stderr[-2000:])
-    r2 = subprocess.run([sys.executable, os.path.join(here, "train_stage_a.py"), "--data", data, "--ckpt-dir", ck,
-                         "--steps", "5", "--threads", "1", "--resume", "--log-every", "1"],
-                        capture_output=True, text=True)
+    r2 = run_script("train_stage_a.py", "--data", data, "--ckpt-dir", ck, "--steps", 5, "--threads", 1, "--resume",
+                    "--log-every", 1)
     check("stage A resumes from its checkpoint", r2.returncode == 0 and "resumed" in r2.stdout
-          and "step=4" in r2.stdout and "step=3 " not in r2.stdout, r2.stdout[-500:] + r2.stderr[-1000:])
+          and "step=4" in r2.stdout and "step=3 " not in r2.stdout, tail(r2))
     check("exported checkpoint exists", os.path.isfile(os.path.join(work, "ffvo_small.safetensors")))
-    r3 = subprocess.run([sys.executable, os.path.join(here, "train_stage_b.py"), "--backbone",
-                         os.path.join(ck, "pi3_small.safetensors"), "--data", data, "--ckpt-dir",
-                         os.path.join(work, "ckpt_aug"), "--steps", "2", "--threads", "1", "--log-every", "1",
-                         "--warp-prob", "1", "--photo-prob", "1", "--device", "cpu", "--trans-units", "points"],
-                        capture_output=True, text=True)
+    backbone = os.path.join(ck, "pi3_small.safetensors")
+    small = os.path.join(work, "ckpt_aug", "ffvo_small.safetensors")
+    r3 = run_script("train_stage_b.py", "--backbone", backbone, "--data", data, "--ckpt-dir", os.path.dirname(small),
+                    "--steps", 2, "--threads", 1, "--log-every", 1, "--warp-prob", 1, "--photo-prob", 1,
+                    "--device", "cpu", "--trans-units", "points")
     check("stage B with speed warp, photometric augmentation, point units",
-          r3.returncode == 0 and "step=2" in r3.stdout,
-          r3.stdout[-500:] + r3.stderr[-1000:])
+          r3.returncode == 0 and "step=2" in r3.stdout, tail(r3))
     joint = os.path.join(work, "ckpt_joint")
-    r6 = subprocess.run([sys.executable, os.path.join(here, "train_joint.py"), "--init",
-                         os.path.join(work, "ckpt_aug", "ffvo_small.safetensors"), "--data", data, "--ckpt-dir", joint,
-                         "--steps", "2", "--threads", "1", "--log-every", "1"], capture_output=True, text=True)
+    joint_out = os.path.join(joint, "ffvo_small.safetensors")
+    r6 = run_script("train_joint.py", "--init", small, "--data", data, "--ckpt-dir", joint, "--steps", 2,
+                    "--threads", 1, "--log-every", 1)
     check("stage C (joint fine-tune) runs and exports", r6.returncode == 0 and "step=2" in r6.stdout
-          and os.path.isfile(os.path.join(joint, "ffvo_small.safetensors")), r6.stdout[-500:] + r6.stderr[-1000:])
-    os.remove(os.path.join(joint, "ffvo_small.safetensors"))
-    r8 = subprocess.run([sys.executable, os.path.join(here, "train_joint.py"), "--export-only", "--init",
-                         os.path.join(work, "ckpt_aug", "ffvo_small.safetensors"), "--random", "--ckpt-dir", joint],
-                        capture_output=True, text=True)
+          and os.path.isfile(joint_out), tail(r6))
+    os.remove(joint_out)
+    r8 = run_script("train_joint.py", "--export-only", "--init", small, "--random", "--ckpt-dir", joint)
     check("stage C --export-only writes the checkpoint of the saved state", r8.returncode == 0
-          and "resumed" in r8.stdout and os.path.isfile(os.path.join(joint, "ffvo_small.safetensors")),
-          r8.stdout[-500:] + r8.stderr[-1000:])
-    r7 = subprocess.run([sys.executable, os.path.join(here, "probe_speed.py"), "--model",
-                         os.path.join(joint, "ffvo_small.safetensors"), "--data", data, "--clips", "4",
-                         "--frames", "8", "--threads", "1"], capture_output=True, text=True)
+          and "resumed" in r8.stdout and os.path.isfile(joint_out), tail(r8))
+    r7 = run_script("probe_speed.py", "--model", joint_out, "--data", data, "--clips", 4, "--frames", 8,
+                    "--threads", 1)
     check("probe_speed reports the three heads", r7.returncode == 0 and "aux_step" in r7.stdout and "pi3" in r7.stdout,
-          r7.stdout[-500:] + r7.stderr[-1000:])
-    r5 = subprocess.run([sys.executable, os.path.join(here, "train_stage_a.py"), "--data", data, "--ckpt-dir",
-                         os.path.join(work, "ckpt_ft"), "--steps", "1", "--threads", "1", "--log-every", "1",
-                         "--init-from", os.path.join(ck, "pi3_small.safetensors"), "--photo-prob", "1"],
-                        capture_output=True, text=True)
+          tail(r7))
+    r9 = run_script("train_pi3_head.py", "--init", small, "--data", data, "--ckpt-dir", os.path.join(work, "ckpt_ph"),
+                    "--steps", 2, "--threads", 1, "--log-every", 1)
+    check("train_pi3_head (the control) trains and exports", r9.returncode == 0 and "step=2" in r9.stdout
+          and os.path.isfile(os.path.join(work, "ckpt_ph", "ffvo_small.safetensors")), tail(r9))
+    r5 = run_script("train_stage_a.py", "--data", data, "--ckpt-dir", os.path.join(work, "ckpt_ft"), "--steps", 1,
+                    "--threads", 1, "--log-every", 1, "--init-from", backbone, "--photo-prob", 1)
     check("stage A fine-tunes from a finished backbone (--init-from)",
-          r5.returncode == 0 and "initialised from" in r5.stdout and "step=1" in r5.stdout,
-          r5.stdout[-500:] + r5.stderr[-1000:])
+          r5.returncode == 0 and "initialised from" in r5.stdout and "step=1" in r5.stdout, tail(r5))
     if not torch.cuda.is_available():
-        r4 = subprocess.run([sys.executable, os.path.join(here, "train_stage_b.py"), "--backbone", "x",
-                             "--random", "--ckpt-dir", os.path.join(work, "ckpt_cuda"), "--device", "cuda"],
-                            capture_output=True, text=True)
+        r4 = run_script("train_stage_b.py", "--backbone", "x", "--random", "--ckpt-dir",
+                        os.path.join(work, "ckpt_cuda"), "--device", "cuda")
         check("--device cuda without CUDA: a clear error", r4.returncode == 2 and "not available" in r4.stderr,
               r4.stderr[-300:])
     if not a.keep:

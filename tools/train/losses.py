@@ -68,6 +68,13 @@ def point_alignment_scale(pred, gt, valid, lo=0.1, hi=10.0):
     return (num / den).detach().clamp(lo, hi)
 
 
+def scale_translations(poses, s):
+    """poses (B, ..., 4, 4) with their translations multiplied by s (B,)."""
+    shape = (s.shape[0],) + (1,) * (poses.dim() - 2)     # s over the translations (B, ..., 3)
+    t = poses[..., :3, 3] * s.reshape(shape)
+    return torch.cat([torch.cat([poses[..., :3, :3], t[..., None]], -1), poses[..., 3:, :]], -2)
+
+
 def stage_a_loss(out, batch, lambda_r=1.0, lambda_t=100.0, conf_weight=0.05, cam_weight=0.1):
     """pi3 losses: scale-aligned local-point L1 weighted by 1/depth, confidence BCE (target 1 where
     that error < 0.02, sky 0), relative camera poses over all ordered pairs (translation aligned by s*)."""
@@ -83,9 +90,7 @@ def stage_a_loss(out, batch, lambda_r=1.0, lambda_t=100.0, conf_weight=0.05, cam
     use = (valid | sky).float()
     bce = torch.nn.functional.binary_cross_entropy_with_logits(out["conf"][..., 0], target, reduction="none")
     l_conf = (bce * use).sum() / use.sum().clamp_min(1)
-    pp = out["camera_poses"].clone()
-    pp_t = pp[..., :3, 3] * s[:, None, None]
-    pp = torch.cat([torch.cat([pp[..., :3, :3], pp_t[..., None]], -1), pp[..., 3:, :]], -2)
+    pp = scale_translations(out["camera_poses"], s)
     b, t = pp.shape[:2]
     l_cam, cam_stats = pose_pair_loss(relative_poses(pp), relative_poses(gt_poses),
                                       all_pairs_mask(b, t, pp.device), lambda_r, lambda_t)
@@ -93,13 +98,6 @@ def stage_a_loss(out, batch, lambda_r=1.0, lambda_t=100.0, conf_weight=0.05, cam
     stats = {"loss": float(total), "pts": float(l_pts), "conf": float(l_conf), "cam": float(l_cam),
              "inlier": float(target.sum() / nv), **{"cam_" + k: v for k, v in cam_stats.items()}}
     return total, stats
-
-
-def scale_translations(poses, s):
-    """poses (B, ..., 4, 4) with their translations multiplied by s (B,)."""
-    shape = (s.shape[0],) + (1,) * (poses.dim() - 2)     # s over the translations (B, ..., 3)
-    t = poses[..., :3, 3] * s.reshape(shape)
-    return torch.cat([torch.cat([poses[..., :3, :3], t[..., None]], -1), poses[..., 3:, :]], -2)
 
 
 def stage_b_loss(poses, aux_poses, batch, window, lambda_r=1.0, lambda_t=100.0, point_scale=None):

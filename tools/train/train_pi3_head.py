@@ -19,17 +19,16 @@ Writes <ckpt-dir>/ffvo_small.safetensors: the input checkpoint with the retraine
 import argparse
 import os
 import sys
-import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import torch  # noqa: E402
 
 import train_common as C  # noqa: E402
-from checkpoint import load_model, save_model  # noqa: E402
+from checkpoint import load_model  # noqa: E402
 from losses import all_pairs_mask, normalise_gt, point_alignment_scale, pose_pair_loss, relative_poses  # noqa: E402
 from losses import scale_translations  # noqa: E402
-from train_stage_a import make_sampler  # noqa: E402
+from train_stage_a import make_sampler, refresh_sampler  # noqa: E402
 
 BRANCH = ("camera_decoder.", "camera_head.")
 
@@ -39,9 +38,7 @@ def main(argv=None):
     ap.add_argument("--init", required=True, help="FFVO checkpoint (backbone + heads + pose_decoder)")
     C.add_run_args(ap, steps=400, frames=12, warmup=50, seed=3)
     a = C.parse_run_args(ap, argv)
-    torch.set_num_threads(a.threads)
-    torch.manual_seed(a.seed)
-    os.makedirs(a.ckpt_dir, exist_ok=True)
+    C.setup(a, "unused")          # threads, seed, folder; this control neither saves nor resumes state
     model = load_model(a.init)
     branch = {n: p for n, p in model.named_parameters() if n.startswith(BRANCH)}
     for n, p in model.named_parameters():
@@ -55,11 +52,8 @@ def main(argv=None):
     log = C.Logger(os.path.join(a.ckpt_dir, "pi3_head_log.jsonl"))
     print(f"pi3 camera branch from scratch: {sum(p.numel() for p in params):,} parameters, steps 0..{a.steps}",
           flush=True)
-    t0 = time.time()
-    for step in range(1, a.steps + 1):
-        for g in opt.param_groups:
-            g["lr"] = C.lr_at(step - 1, a.lr, a.warmup, a.steps)
-        batch = C.to_device(sampler.sample(a.batch), a.device)
+
+    def loss_fn(batch):
         with torch.no_grad():
             feat, h, w = model.backbone(batch["imgs"])
         b, t = batch["imgs"].shape[:2]
@@ -68,17 +62,11 @@ def main(argv=None):
         s = point_alignment_scale(out["local_points"].detach(), gt_pts, batch["valid"])
         loss, stats = pose_pair_loss(relative_poses(scale_translations(out["camera_poses"], s)),
                                      relative_poses(gt_poses), all_pairs_mask(b, t, feat.device))
-        gn = C.optimizer_step(opt, loss, params)
-        if step % a.log_every == 0 or step == a.steps:
-            log.log(step, {"loss": float(loss), **stats, "grad_norm": gn, "lr": opt.param_groups[0]["lr"]})
-        if a.max_minutes and time.time() - t0 > 60 * a.max_minutes:
-            print(f"time limit reached at step {step}", flush=True)
-            break
-    out_path = os.path.join(a.ckpt_dir, "ffvo_small.safetensors")
-    save_model(model, out_path,
-               extra_meta={"training": f"pi3 camera branch retrained on the frozen backbone of {a.init}"})
-    print(f"wrote {out_path}", flush=True)
+        return loss, {"loss": float(loss), **stats}
 
+    C.train_loop(a, 0, opt, params, sampler, refresh_sampler, loss_fn, lambda step: None, log, "pi3 head")
+    C.finish(model, os.path.join(a.ckpt_dir, "ffvo_small.safetensors"),
+             f"pi3 camera branch retrained on the frozen backbone of {a.init}", stopped_early=False)
 
 if __name__ == "__main__":
     main()

@@ -19,7 +19,6 @@ import train_common as C  # noqa: E402
 from checkpoint import load_model  # noqa: E402
 from ffvo_ref import FFVO, aux_to_poses  # noqa: E402
 from losses import normalise_gt, point_alignment_scale, stage_b_loss  # noqa: E402
-from pi3_ref import patch_positions  # noqa: E402
 from train_stage_a import make_sampler, refresh_sampler  # noqa: E402
 
 
@@ -41,14 +40,11 @@ def parse(argv=None):
     return C.parse_run_args(ap, argv)
 
 
-def backbone_point_scale(model, feat, batch, b, t, h, w):
+def backbone_point_scale(model, feat, batch, h, w):
     """s* (B,) aligning the frozen backbone's local points to the clip's normalised ground truth. Stage A
     clamps it to [0.1, 10] against a feedback loop through trainable points; here the points are frozen
     and the trained backbone's s* sits at 7-12 (half the clips above 10), so the clamp is only a guard."""
-    pos = patch_positions(h, w, model.cfg.dec_registers, device=feat.device)
-    raw = model.point_head(model.point_decoder(feat, pos), h, w)
-    z = torch.exp(raw[..., 2:3])
-    local = torch.cat([raw[..., :2] * z, z], dim=-1)
+    local = model.point_branch(feat, h, w)[2]
     gt_pts, _ = normalise_gt(batch)
     return point_alignment_scale(local.reshape(gt_pts.shape), gt_pts, batch["valid"], lo=1e-2, hi=1e3)
 
@@ -93,7 +89,7 @@ def main(argv=None):
         b, t = batch["imgs"].shape[:2]
         with torch.no_grad():
             feat, h, w = model.backbone(batch["imgs"])
-            s_pts = backbone_point_scale(model, feat, batch, b, t, h, w) if a.trans_units == "points" else None
+            s_pts = backbone_point_scale(model, feat, batch, h, w) if a.trans_units == "points" else None
         out = model.pose_decoder(feat, b, t, h, w)
         aux = aux_to_poses(out["aux"], pdc.pd_window)
         return stage_b_loss(out["poses"], aux, batch, pdc.pd_window, point_scale=s_pts)
